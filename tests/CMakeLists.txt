@@ -5,7 +5,7 @@ include(Catch)
 add_library(ldem_catch_main OBJECT catch_main.cpp)
 target_link_libraries(ldem_catch_main PUBLIC Catch2::Catch2)
 
-foreach(area constitutive network lattice solver fracture io app)
+foreach(area constitutive network lattice solver fracture io app particles)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*_test.cpp)
   if(sources)
     add_executable(test_${area} ${sources} $<TARGET_OBJECTS:ldem_catch_main>)
@@ -41,3 +41,8 @@ add_test(NAME validation/zhang_paulino_quick
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/validation/zhang_paulino/run_validation.py
                  $<TARGET_FILE:ldem> --quick --out ${CMAKE_BINARY_DIR}/validation_zhang_paulino_quick)
 set_tests_properties(validation/zhang_paulino_quick PROPERTIES LABELS slow TIMEOUT 300)
+
+# The loop with measured data (loop/): its self-test and dataset runs live in tests/loop.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/loop/CMakeLists.txt)
+  add_subdirectory(loop)
+endif()
