@@ -1,0 +1,52 @@
+#!/usr/bin/python3
+"""ldem loop: measured dataset -> simulated test -> fit -> residual -> candidate effects -> report (issue 6).
+
+    /usr/bin/python3 loop/ldem_loop.py DATASET_DIR --ldem PATH_TO_LDEM --out OUT_DIR [--jobs 2]
+                                       [--resolution coarse|normal] [--cache DIR] [--effects a,b]
+
+Exit status: 0 success; 2 a bad dataset or one the loop cannot simulate (the message names the file, key,
+value, or the kind and what is supported); 1 a failed simulation (with the tail of ldem's stderr).
+Writes OUT_DIR/report.json, report.md, curves.png and OUT_DIR/runs/ (the cached simulations).
+"""
+
+import argparse
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.join(HERE, "..", "validation", "measured"))
+
+from dataset import DatasetError  # noqa: E402
+from ldemloop.run import run_loop  # noqa: E402
+from ldemloop.simulate import SimulationError  # noqa: E402
+from ldemloop.specimens import UnsupportedError  # noqa: E402
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="ldem loop", description=__doc__.splitlines()[1])
+    ap.add_argument("dataset")
+    ap.add_argument("--ldem", required=True, help="path of the ldem binary")
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--jobs", type=int, default=2, help="simulations at once (at most 2)")
+    ap.add_argument("--resolution", choices=("coarse", "normal"), default="normal")
+    ap.add_argument("--cache", default=None, help="directory of the run cache (default OUT_DIR)")
+    ap.add_argument("--effects", default=None, help="comma-separated subset of the candidate effects")
+    a = ap.parse_args(argv)
+    try:
+        run_loop(a.dataset, a.ldem, a.out, a.jobs, a.resolution, a.cache,
+                 only_effects=a.effects.split(",") if a.effects else None)
+    except DatasetError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except UnsupportedError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except SimulationError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,226 @@
+"""The library of candidate effects the base model lacks (one explicit registry, EFFECTS).
+
+Each effect is a switchable model feature with physical parameter(s) and a documented signature in the
+residual of the base model. It acts in one of two ways:
+  - `shape(params, ctx)`: shape parameters of the simulation (ldem material keys), each with the grid of
+    the cache it is interpolated on (see simulate.py); or
+  - `post(obs, x_model, load_model, params)`: a transformation of the simulated curve (no new simulation).
+`available(ctx)` says whether the effect can be tried on this dataset's data and kind, with the reason if not.
+
+Base model: linear (Hillerborg) softening, homogeneous bars, lattice Poisson ratio 0.25, a rigid machine.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+DISPLACEMENT_ABSCISSAE = ("deflection", "stroke", "displacement", "platen_displacement", "load_line_displacement")
+
+
+@dataclass
+class Param:
+    name: str
+    unit: str
+    lo: float
+    hi: float
+    log: bool = False
+    start: float | None = None
+
+    def to_unit(self, v):
+        if self.log:
+            return (np.log(v) - np.log(self.lo)) / (np.log(self.hi) - np.log(self.lo))
+        return (v - self.lo) / (self.hi - self.lo)
+
+    def from_unit(self, u):
+        u = float(np.clip(u, 0.0, 1.0))
+        if self.log:
+            return float(np.exp(np.log(self.lo) + u * (np.log(self.hi) - np.log(self.lo))))
+        return float(self.lo + u * (self.hi - self.lo))
+
+
+@dataclass
+class Context:
+    """What an effect may look at: the kind, the observations, the materials and the built geometries."""
+    kind: str
+    observations: list
+    materials: dict          # dataset materials (name -> property -> Property)
+    geometries: dict         # specimen -> geometry
+    notes: list = field(default_factory=list)
+
+
+class Effect:
+    name = ""
+    signature = ""
+    seeds = (None,)
+
+    def params(self, ctx) -> list:
+        return []
+
+    def available(self, ctx):
+        return True, ""
+
+    def shape(self, p: dict, ctx) -> dict:
+        return {}
+
+    def post(self, obs, x_model, load_model, p: dict):
+        return x_model, load_model
+
+    def describe(self, p: dict) -> dict:
+        return dict(p)
+
+
+class Compliance(Effect):
+    """Loading-machine / support compliance and seating: a spring of stiffness k in series with the specimen
+    and an initial offset x0 (seating of the rollers) on displacement-type abscissae:
+    x_measured = x_model(F) + F/k + x0. A clip-gauge CMOD or crack opening sees neither.
+    Signature: the rising branch too stiff (residual positive pre-peak, growing with x), the peak at too small
+    a displacement, residual correlated with x; nothing on CMOD curves."""
+    name = "compliance"
+    signature = "pre-peak residual positive and growing with x on displacement curves; none on CMOD"
+
+    def _disp_obs(self, ctx):
+        return [o for o in ctx.observations if o.x_quantity in DISPLACEMENT_ABSCISSAE]
+
+    def available(self, ctx):
+        if not self._disp_obs(ctx):
+            return False, "no displacement-type abscissa in the data (a CMOD/crack-opening gauge sees no machine compliance)"
+        return True, ""
+
+    def params(self, ctx):
+        obs = self._disp_obs(ctx)
+        # scales from the measurement: the secant compliance to the peak, x at the peak
+        xp = max(o.x[np.argmax(o.y)] for o in obs)
+        cp = max(o.x[np.argmax(o.y)] / o.peak for o in obs)
+        # extra compliance up to 3x the specimen's secant compliance to the peak; offset within ±0.5 x_peak
+        return [Param("compliance", "m/N", 0.0, 3.0 * cp, start=0.2 * cp),
+                Param("offset", "m", -0.5 * xp, 0.5 * xp, start=0.0)]
+
+    def post(self, obs, x_model, load_model, p):
+        if obs.x_quantity not in DISPLACEMENT_ABSCISSAE:
+            return x_model, load_model
+        x = x_model + load_model * p["compliance"] + p["offset"]
+        # before contact (x < x0) the machine moves and the load is zero
+        x = np.concatenate([[min(0.0, p["offset"])], [p["offset"]], x]) if p["offset"] > 0 else x
+        load = np.concatenate([[0.0], [0.0], load_model]) if p["offset"] > 0 else load_model
+        return x, load
+
+    def describe(self, p):
+        k = 1.0 / p["compliance"] if p["compliance"] > 0 else float("inf")
+        return {"stiffness_N_per_m": k, "compliance_m_per_N": p["compliance"], "offset_m": p["offset"]}
+
+
+class SofteningShape(Effect):
+    """Bilinear softening of the bars (material.softening = "bilinear"): the kink at stress ψ·f_t, at the
+    fraction r = 2/9 of the softening range (Petersson's kink), G_f conserved. ψ = 1 − r = 7/9 is the linear law.
+    Signature: post-peak residual of one sign then the other — the linear law's tail too low far out and too
+    high just after the peak (ψ < 7/9, concrete), negligible pre-peak."""
+    name = "softening_shape"
+    signature = "post-peak residual changing sign along the tail; negligible before the peak"
+    GRID = (0.15, 0.3, 0.45, 0.6, 7.0 / 9.0, 0.9)
+
+    def params(self, ctx):
+        return [Param("psi", "-", 0.15, 0.9, start=0.5)]
+
+    def shape(self, p, ctx):
+        return {"softening_psi": (p["psi"], self.GRID)}
+
+
+class Heterogeneity(Effect):
+    """Weibull random field of the bar peak strain (strength) with coefficient of variation cv, mean kept,
+    correlation length = the material's maximum aggregate size if reported, else depth/10 (never below Lc);
+    the curve is the mean over three seeds (a stable objective).
+    Signature: the peak lower and rounder than the homogeneous model at the same mean strength, pre-peak
+    nonlinearity (residual negative just before the peak), stronger in unnotched than in notched beams."""
+    name = "heterogeneity"
+    signature = "residual negative around the peak (rounded, lower peak), pre-peak nonlinearity"
+    GRID = (0.0, 0.1, 0.2, 0.3, 0.4)
+    seeds = (1, 2, 3)
+
+    def params(self, ctx):
+        return [Param("cv", "-", 0.0, 0.4, start=0.15)]
+
+    def correlation_length(self, ctx):
+        g = next(iter(ctx.geometries.values()))
+        agg = [m["max_aggregate_size"].value for m in ctx.materials.values()
+               if "max_aggregate_size" in m and m["max_aggregate_size"].value]
+        size = agg[0] if agg else g.depth / 10
+        return max(size, g.spacing)
+
+    def shape(self, p, ctx):
+        return {"weibull_cv": (p["cv"], self.GRID), "correlation_length": (self.correlation_length(ctx), None)}
+
+    def describe(self, p):
+        return dict(p)
+
+
+class Grading(Effect):
+    """Linear grading of the fracture energy through the depth (y), ratio top/bottom, mean kept (e.g. a
+    casting direction that leaves the top weaker or tougher). Signature: the late tail (crack reaching the
+    top) too high or too low with the early post-peak right; the pre-peak unaffected."""
+    name = "grading"
+    signature = "late post-peak (crack near the top) residual of one sign, early post-peak right"
+    GRID = (1 / 3, 0.5, 0.7, 1.0, 1.4, 2.0, 3.0)
+
+    def params(self, ctx):
+        return [Param("gf_top_bottom_ratio", "-", 1 / 3, 3.0, log=True, start=1.0)]
+
+    def shape(self, p, ctx):
+        return {"gf_grading_ratio": (p["gf_top_bottom_ratio"], self.GRID)}
+
+
+class Poisson(Effect):
+    """The lattice's Poisson ratio set to the material's (material.poisson_ratio sets the diagonal/longitudinal
+    stiffness ratio; the base model uses the lattice's isotropic 0.25). Fitted within the bounds when the
+    dataset marks it `fit`, set to the value when `known` (no fitted parameter then).
+    Signature: a change of the shear stiffness (the lattice's G = C44 is 0.28–2.3× the isotropic value away
+    from 0.25): deflection and CMOD stiffnesses change in different proportions, short beams most."""
+    name = "poisson"
+    signature = "the ratio of deflection to CMOD stiffness off (shear), strongest in short beams"
+    GRID = (0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45)
+
+    def _prop(self, ctx):
+        ps = [m["poisson_ratio"] for m in ctx.materials.values() if "poisson_ratio" in m]
+        return ps[0] if ps else None
+
+    def available(self, ctx):
+        p = self._prop(ctx)
+        if p is None:
+            return False, "the material's Poisson ratio is not reported"
+        if p.status == "known" and not (0.0 < p.value < 0.5):
+            return False, f"the lattice takes 0 < nu < 0.5 (material value {p.value})"
+        return True, ""
+
+    def params(self, ctx):
+        p = self._prop(ctx)
+        if p.status == "known":
+            return []
+        lo, hi = p.bounds if p.bounds else (0.05, 0.45)
+        lo, hi = max(lo, 0.05), min(hi, 0.45)
+        return [Param("nu", "-", lo, hi, start=p.value if p.value and lo < p.value < hi else 0.5 * (lo + hi))]
+
+    def shape(self, p, ctx):
+        if "nu" in p:
+            return {"nu_lattice": (p["nu"], self.GRID)}
+        return {"nu_lattice": (self._prop(ctx).value, None)}
+
+    def describe(self, p):
+        return dict(p) if p else {"nu": "set to the known value"}
+
+
+class NotAvailable(Effect):
+    """A hook for an effect whose ldem feature does not exist yet: always reported as not available."""
+
+    def __init__(self, name, why, signature):
+        self.name, self.why, self.signature = name, why, signature
+
+    def available(self, ctx):
+        return False, self.why
+
+
+EFFECTS = [Compliance(), SofteningShape(), Heterogeneity(), Grading(), Poisson(),
+           NotAvailable("rate_dependence", "no rate-dependent bar law in ldem yet (and the quasi-static solver has "
+                        "no time); needs data at several rates", "residual correlated with the loading rate"),
+           NotAvailable("mohr_coulomb", "no shear/compression failure of bars (Mohr-Coulomb) in ldem yet",
+                        "compression-dominated tests too strong")]

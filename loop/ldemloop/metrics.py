@@ -1,0 +1,154 @@
+"""Residual metrics and the structure of a residual.
+
+All functions are pure (numpy arrays in, floats/dicts out) so that they are unit-tested against values
+computed by hand (tests/loop/test_metrics.py).
+
+Conventions: residual e = model − measured, on the measured abscissae; curve errors are normalised by the
+measured peak. The model is a parametric curve (x_m, y_m) in step order; `model_at` evaluates it at the
+measured x on its first monotonic branch (points where x goes back, a snap-back, are dropped), from the
+origin (0, 0) where the model starts and with its last value beyond its end.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+# A residual is "structured" when the Wald–Wolfowitz runs test rejects randomness of its signs at
+# z < RUNS_Z_STRUCTURED (one-sided p ≈ 0.001: too few runs, residual in long same-sign stretches) AND its
+# lag-1 autocorrelation exceeds LAG1_STRUCTURED. For white noise of n points r1 has sd 1/√n (0.03 at
+# n = 1000): 0.3 is 10 sd away; a smooth misfit of the size of the noise gives r1 ≈ 0.5, so structure that
+# is small against the noise (e.g. the cache's interpolation error) does not count as structure.
+RUNS_Z_STRUCTURED = -3.0
+LAG1_STRUCTURED = 0.3
+# Where along the curve: "peak" = the points with the measured load ≥ PEAK_BAND of the peak.
+PEAK_BAND = 0.9
+
+
+def model_at(x_obs, x_model, y_model):
+    """The model ordinate at the measured abscissae (see module docstring)."""
+    xm = np.concatenate([[0.0], np.asarray(x_model, float)])
+    ym = np.concatenate([[0.0], np.asarray(y_model, float)])
+    keep = np.ones(len(xm), bool)
+    run_max = -np.inf
+    for i, v in enumerate(xm):
+        if v > run_max:
+            run_max = v
+        else:
+            keep[i] = False
+    keep[0] = True
+    return np.interp(x_obs, xm[keep], ym[keep])
+
+
+def curve_rms(residual, peak):
+    """RMS of the residual normalised by the measured peak."""
+    r = np.asarray(residual, float)
+    if r.size == 0:
+        return float("nan")
+    return float(np.sqrt(np.mean(r ** 2)) / peak)
+
+
+def peak_error(y_model, y_obs):
+    """Relative error of the peak on the measured abscissae: (max model − max measured) / max measured."""
+    return float((np.max(y_model) - np.max(y_obs)) / np.max(y_obs))
+
+
+def area(x, y):
+    """Area under y(x) by the trapezoidal rule over the given (sorted) points."""
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(x)))
+
+
+def energy_error(x, y_model, y_obs):
+    """Relative error of the area under the load–displacement curve (the work, or dissipated energy once
+    the specimen is broken) over the measured range of x."""
+    a_obs = area(x, y_obs)
+    return float((area(x, y_model) - a_obs) / a_obs)
+
+
+def band_fraction(y_model, lo, hi):
+    """Fraction of the points where the model lies inside the measured band [lo, hi]."""
+    y = np.asarray(y_model, float)
+    return float(np.mean((y >= lo) & (y <= hi)))
+
+
+def runs_test(residual):
+    """Wald–Wolfowitz runs test on the signs of the residual (zeros dropped).
+
+    Returns (runs, expected, z): expected = 2·n+·n−/n + 1, variance = 2n+n−(2n+n− − n)/(n²(n − 1)).
+    z < 0: fewer runs than random (same-sign stretches, structure)."""
+    s = np.sign(np.asarray(residual, float))
+    s = s[s != 0]
+    n = s.size
+    npos = int(np.sum(s > 0))
+    nneg = n - npos
+    if n < 2 or npos == 0 or nneg == 0:
+        return (1 if n else 0), float("nan"), float("-inf") if n >= 2 else float("nan")
+    runs = 1 + int(np.sum(s[1:] != s[:-1]))
+    mu = 2.0 * npos * nneg / n + 1.0
+    var = 2.0 * npos * nneg * (2.0 * npos * nneg - n) / (n * n * (n - 1.0))
+    return runs, mu, (runs - mu) / math.sqrt(var) if var > 0 else float("nan")
+
+
+def lag1_autocorrelation(residual):
+    """r1 = Σ (e_i − ē)(e_{i+1} − ē) / Σ (e_i − ē)²."""
+    e = np.asarray(residual, float)
+    d = e - e.mean()
+    den = float(np.sum(d * d))
+    if den == 0:
+        return 0.0
+    return float(np.sum(d[1:] * d[:-1]) / den)
+
+
+def correlation(a, b):
+    """Pearson correlation (0 when either is constant)."""
+    a = np.asarray(a, float) - np.mean(a)
+    b = np.asarray(b, float) - np.mean(b)
+    den = math.sqrt(float(np.sum(a * a) * np.sum(b * b)))
+    return float(np.sum(a * b) / den) if den > 0 else 0.0
+
+
+def regions(x, y_obs):
+    """Masks of pre-peak, peak and post-peak points of a measured curve (sorted by x)."""
+    y = np.asarray(y_obs, float)
+    ip = int(np.argmax(y))
+    xp = x[ip]
+    near = y >= PEAK_BAND * y[ip]
+    pre = (x < xp) & ~near
+    post = (x > xp) & ~near
+    return {"pre_peak": pre, "peak": near & ~pre & ~post, "post_peak": post}
+
+
+def structure(x, residual, y_obs, peak):
+    """The residual's structure: where, which sign, runs, lag-1 autocorrelation, correlation with x."""
+    e = np.asarray(residual, float)
+    runs, mu, z = runs_test(e)
+    r1 = lag1_autocorrelation(e)
+    where = {}
+    for name, m in regions(x, y_obs).items():
+        where[name] = {"points": int(m.sum()),
+                       "mean": float(np.mean(e[m]) / peak) if m.any() else None,
+                       "rms": float(np.sqrt(np.mean(e[m] ** 2)) / peak) if m.any() else None}
+    return {"points": int(e.size), "mean": float(np.mean(e) / peak), "fraction_positive": float(np.mean(e > 0)),
+            "runs": runs, "runs_expected": mu, "runs_z": z, "lag1_autocorrelation": r1,
+            "correlation_with_x": correlation(x, e), "where": where,
+            "structured": bool(np.isfinite(z) and z < RUNS_Z_STRUCTURED and r1 > LAG1_STRUCTURED)
+            or bool(z == float("-inf"))}
+
+
+def curve_metrics(obs, y_model, mask=None) -> dict:
+    """All metrics of one observation (optionally restricted to a mask of its points)."""
+    m = np.ones(obs.x.size, bool) if mask is None else mask
+    if not m.any():
+        return None
+    x, yo, ym = obs.x[m], obs.y[m], y_model[m]
+    r = ym - yo
+    peak = obs.peak
+    out = {"points": int(m.sum()), "rms": curve_rms(r, peak), "peak_error": peak_error(ym, yo)}
+    if m.sum() > 2 and area(x, yo) > 0:
+        out["energy_error"] = energy_error(x, ym, yo)
+    if obs.has_band:
+        out["band_fraction"] = band_fraction(ym, obs.y_lo[m], obs.y_hi[m])
+    return out

@@ -1,0 +1,162 @@
+"""report.json, report.md and the pictures (matplotlib, Agg)."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+
+import numpy as np
+
+from . import metrics, selection
+from .simulate import LOG_LCH_STEP
+
+
+def fmt_theta(t: dict) -> str:
+    return ", ".join(f"{k} = {v:.4g}" for k, v in (t or {}).items())
+
+
+def _clean(o):
+    """JSON-safe copy: numpy scalars to floats, NaN/inf to None, private keys dropped."""
+    if isinstance(o, dict):
+        return {k: _clean(v) for k, v in o.items() if not str(k).startswith("_") and k not in ("y_model", "model_xy")}
+    if isinstance(o, (list, tuple)):
+        return [_clean(v) for v in o]
+    if isinstance(o, (np.floating, float)):
+        v = float(o)
+        return v if math.isfinite(v) else None
+    if isinstance(o, (np.integer,)):
+        return int(o)
+    if isinstance(o, np.bool_):
+        return bool(o)
+    return o
+
+
+def _strip(ev):
+    return None if ev is None else {k: v for k, v in ev.items() if k not in ("y_model", "model_xy")}
+
+
+def build(ds, obs, geoms, resolution, mp, start, initial, base, base_eval, base_score, score_part, cands, sel,
+          after, after_eval, verdict, runner, wall):
+    part = "held_out" if score_part == "held_out" else "calibration"
+    rep = {
+        "dataset": ds.name,
+        "kind": ds.kind,
+        "metric": f"RMS of (model - measured) / measured peak on the {part.replace('_', '-')} points, "
+                  "root of the mean over curves of the mean square",
+        "error_initial": initial[f"rms_{part}"] if initial else None,
+        "error_before": base_eval[f"rms_{part}"],
+        "error_after": after_eval[f"rms_{part}"],
+        "errors": {
+            "base": {p: base_eval[f"rms_{p}"] for p in ("calibration", "held_out", "whole")},
+            "selected": {p: after_eval[f"rms_{p}"] for p in ("calibration", "held_out", "whole")},
+        },
+        "selected_effects": [sel] if sel else [],
+        "verdict": verdict,
+        "selection_rule": {"score": f"rms_{part} * (1 + {selection.PARAMETER_PENALTY} * added parameters)",
+                           "margin": f"selected only if score < (1 - {selection.SELECT_MARGIN}) * score(none)",
+                           "structured": f"runs test z < {metrics.RUNS_Z_STRUCTURED} and lag-1 autocorrelation > "
+                                         f"{metrics.LAG1_STRUCTURED} on some curve"},
+        "base_score": base_score,
+        "known": mp.fixed,
+        "fit_parameters": [{"name": p.name, "bounds": [p.lo, p.hi], "start": p.start} for p in mp.free],
+        "fitted_base": base["theta"],
+        "fit_evaluations": base["evaluations"],
+        "candidates": [{k: v for k, v in c.items() if not k.startswith("_")} for c in cands],
+        "metrics_initial": _strip(initial),
+        "metrics_before": _strip(base_eval),
+        "metrics_after": _strip(after_eval),
+        "lattice": {"resolution": resolution, "log10_lch_grid_step": LOG_LCH_STEP,
+                    "specimens": {s: g.describe() for s, g in geoms.items()}},
+        "observations": [{"name": o.name, "specimen": o.specimen, "x": o.x_quantity, "points": int(o.x.size),
+                          "calibration_points": int(o.calibration.sum()), "held_out_points": int(o.held_out.sum()),
+                          "reference": o.reference_kind, "band": o.has_band} for o in obs],
+        "simulations": {"run": len(runner.log), "cache_hits": runner.cache_hits,
+                        "infeasible": sum(1 for r in runner.log if r["status"] == "infeasible"),
+                        "wall_s_sum": round(sum(r["wall_s"] for r in runner.log), 1),
+                        "unconverged_steps_max": max([r.get("unconverged_steps", 0) for r in runner.log] or [0])},
+        "wall_time_s": round(wall, 1),
+        "warnings": ds.warnings,
+    }
+    if after:
+        rep["fitted_after"] = {**after["base_parameters"], **after["raw_parameters"]}
+    return _clean(rep)
+
+
+def _plots(out_dir, obs, initial, before, after, sel):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    files = []
+    n = len(obs)
+    fig, axes = plt.subplots(2, n, figsize=(5.2 * n, 7.2), squeeze=False)
+    for i, o in enumerate(obs):
+        ax, axr = axes[0, i], axes[1, i]
+        xs = 1e3 * o.x
+        if o.has_band:
+            ax.fill_between(xs, o.y_lo / 1e3, o.y_hi / 1e3, color="0.85", label="measured band")
+        ax.plot(xs, o.y / 1e3, "k.", ms=2, label=f"measured ({o.reference_kind})")
+        cal = o.calibration
+        if cal.any() and not cal.all():
+            ax.plot(xs[cal], o.y[cal] / 1e3, ".", color="tab:orange", ms=2, label="calibration points")
+        ax.plot(xs, before["y_model"][i] / 1e3, "-", color="tab:blue", label="model before (base fit)")
+        if sel:
+            ax.plot(xs, after["y_model"][i] / 1e3, "-", color="tab:red", label=f"model after ({sel})")
+        ax.set_xlabel(f"{o.x_quantity} [mm]")
+        ax.set_ylabel("load [kN]")
+        ax.set_title(f"{o.name} ({o.specimen})", fontsize=9)
+        ax.legend(fontsize=7)
+        axr.axhline(0, color="0.5", lw=0.8)
+        axr.plot(xs, (before["y_model"][i] - o.y) / o.peak, "-", color="tab:blue", label="before")
+        if sel:
+            axr.plot(xs, (after["y_model"][i] - o.y) / o.peak, "-", color="tab:red", label="after")
+        axr.set_xlabel(f"{o.x_quantity} [mm]")
+        axr.set_ylabel("residual / peak")
+        axr.legend(fontsize=7)
+    fig.tight_layout()
+    p = os.path.join(out_dir, "curves.png")
+    fig.savefig(p, dpi=90)
+    plt.close(fig)
+    files.append("curves.png")
+    return files
+
+
+def write(out_dir, rep, obs, initial, before, after, sel):
+    with open(os.path.join(out_dir, "report.json"), "w") as f:
+        json.dump(rep, f, indent=1)
+    pics = _plots(out_dir, obs, initial, before, after, sel)
+    L = [f"# Loop report: {rep['dataset']} ({rep['kind']})", "",
+         f"**Verdict: {rep['verdict']}.** Selected effects: {', '.join(rep['selected_effects']) or 'none'}.", "",
+         f"Metric: {rep['metric']}.", "",
+         "| | calibration | held-out | whole |", "|---|---|---|---|"]
+    for label, key in (("base model (before)", "base"), ("with selected effect (after)", "selected")):
+        e = rep["errors"][key]
+        L.append(f"| {label} | " + " | ".join("–" if e[p] is None else f"{e[p]:.4f}"
+                                              for p in ("calibration", "held_out", "whole")) + " |")
+    L += ["", f"error at the dataset's starting values: {rep['error_initial']}", "",
+          "## Fitted base parameters", "", f"known: {fmt_theta(rep['known'])}", "",
+          f"fitted: {fmt_theta(rep['fitted_base'])} ({rep['fit_evaluations']} objective evaluations)", "",
+          "## Candidates", "", "| effect | available | parameters | score | held-out RMS | structured |",
+          "|---|---|---|---|---|---|",
+          f"| none | yes | – | {rep['base_score']:.4f} | {rep['errors']['base']['held_out']} | "
+          f"{rep['metrics_before']['structured']} |"]
+    for c in rep["candidates"]:
+        if c.get("score") is None:
+            L.append(f"| {c['name']} | no: {c.get('reason', '')} | | | | |")
+        else:
+            L.append(f"| {c['name']} | yes | {fmt_theta(c['parameters']) if isinstance(c['parameters'], dict) else c['parameters']} "
+                     f"| {c['score']:.4f} | {c['rms_held_out']} | {c['structured']} |")
+    L += ["", "## Residual structure (base model)", ""]
+    for p in rep["metrics_before"]["observations"]:
+        s = p["structure"]
+        L.append(f"- {p['observation']}: mean {s['mean']:+.4f}, runs {s['runs']} (expected {s['runs_expected']}, "
+                 f"z = {s['runs_z']}), lag-1 autocorrelation {s['lag1_autocorrelation']:.3f}, correlation with x "
+                 f"{s['correlation_with_x']:+.3f}; " + ", ".join(
+                     f"{k}: mean {v['mean']:+.4f}" for k, v in s["where"].items() if v["mean"] is not None))
+    L += ["", "## Pictures", ""] + [f"![{p}]({p})" for p in pics]
+    L += ["", "## Lattice and runs", "", f"resolution {rep['lattice']['resolution']}: " + "; ".join(
+        f"{s}: Lc = {g['Lc']:.4g} m, modules {g['modules']}, CMOD gauge {g['cmod_gauge_length']:.4g} m"
+        + (f" ({'; '.join(g['notes'])})" if g["notes"] else "") for s, g in rep["lattice"]["specimens"].items()),
+          "", f"simulations: {rep['simulations']}; wall time {rep['wall_time_s']} s", ""]
+    with open(os.path.join(out_dir, "report.md"), "w") as f:
+        f.write("\n".join(L))

@@ -1,0 +1,148 @@
+"""The loop on one dataset: build, simulate, fit, residual, candidates, selection, report.
+
+`run_loop(...)` returns the report dict (also written to OUT_DIR/report.json, report.md, *.png). It
+dispatches only on dataset.kind (through specimens.BUILDERS) and on the data's axes.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from . import effects as effects_mod
+from . import metrics, report, selection
+from .fit import Problem, material_params
+from .observe import observations
+from .simulate import EPS_REF, Runner, SpecimenModel, Infeasible
+from .specimens import UnsupportedError, builder_for
+
+# Quasi-static increments per run. All runs of a specimen share the control ramp 0 → final_control; the
+# peak then falls at 5–15 % of the ramp, i.e. 20–60 increments up to the peak (peak load within ~0.5 %).
+STEPS = 400
+# The normalised final control covers the measured range at the starting f_t/E divided by this factor, so
+# the fit may lower f_t/E by as much before the model stops short of the data (beyond its end the model
+# keeps its last, tail, value).
+CONTROL_MARGIN = 2.0
+
+
+def _final_control(spec_obs, g, f_over_E):
+    """Normalised final CMOD of a specimen's runs, from the measured range of its observations."""
+    b0 = f_over_E / EPS_REF
+    need = 0.0
+    for o in spec_obs:
+        xmax = float(np.max(o.x))
+        if o.x_quantity == "cmod":
+            need = max(need, xmax)
+        else:
+            # a beam rotating about a hinge near the top: CMOD ≈ 4·D·δ/S (at least δ)
+            need = max(need, xmax * max(1.0, 4 * g.depth / g.span))
+    return CONTROL_MARGIN * need / b0
+
+
+def _evaluate(problem: Problem, theta: dict, effect):
+    """Metrics of a parameter set: per observation, on calibration / held-out / whole, plus structure."""
+    r = problem.predict(theta, effect)
+    if isinstance(r, Infeasible):
+        return None
+    ys, xy = r
+    per = []
+    all_res = []
+    for o, y in zip(problem.obs, ys):
+        res = y - o.y
+        per.append({"observation": o.name, "specimen": o.specimen, "x": o.x_quantity,
+                    "whole": metrics.curve_metrics(o, y),
+                    "calibration": metrics.curve_metrics(o, y, o.calibration),
+                    "held_out": metrics.curve_metrics(o, y, o.held_out),
+                    "structure": metrics.structure(o.x, res, o.y, o.peak)})
+        all_res.append(res)
+    out = {"observations": per, "y_model": ys, "model_xy": xy}
+    for part in ("calibration", "held_out", "whole"):
+        v = problem.objective_from(ys, part)
+        out[f"rms_{part}"] = math.sqrt(v) if np.isfinite(v) else None
+    out["structured"] = any(p["structure"]["structured"] for p in per)
+    return out
+
+
+def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="normal", cache_dir=None, log=print,
+             only_effects=None):
+    """The whole loop. Raises DatasetError / UnsupportedError (exit 2) or SimulationError (exit 1)."""
+    from dataset import load_dataset   # validation/measured/dataset.py (on sys.path, see ldem_loop.py)
+    t0 = time.time()
+    ds = load_dataset(dataset_dir)
+    builder = builder_for(ds.kind)
+    obs = observations(ds, builder)
+    mats = sorted({o.material for o in obs})
+    if len(mats) != 1:
+        raise UnsupportedError(f"the curves belong to {len(mats)} materials ({', '.join(map(str, mats))}); "
+                               "the loop fits one material per dataset so far")
+    material = ds.materials[mats[0]]
+    mp = material_params(material, mats[0])
+    os.makedirs(out_dir, exist_ok=True)
+    runner = Runner(ldem, cache_dir or out_dir, jobs)
+    geoms, models = {}, {}
+    start = dict(mp.fixed)
+    start.update({p.name: p.start for p in mp.free})
+    density = material["density"].value if "density" in material and material["density"].value else 2400.0
+    for spec in sorted({o.specimen for o in obs}):
+        g = builder.geometry(ds.specimens[spec], ds.loading_for(spec), resolution)
+        geoms[spec] = g
+        fc = _final_control([o for o in obs if o.specimen == spec], g,
+                            start["tensile_strength"] / start["young_modulus"])
+        models[spec] = SpecimenModel(spec, builder, g, runner, fc, STEPS, density)
+    ctx = effects_mod.Context(ds.kind, obs, ds.materials, geoms)
+    problem = Problem(obs, models, mp, ctx)
+    log(f"{ds.name}: kind {ds.kind}, {len(obs)} observation(s), fit {[p.name for p in mp.free]}, "
+        f"Lc = {', '.join(f'{s}: {g.spacing:.4g} m' for s, g in geoms.items())}")
+
+    initial = _evaluate(problem, start, None)
+    base = problem.fit(None)
+    base_eval = _evaluate(problem, base["theta"], None)
+    if base_eval is None:
+        raise UnsupportedError("no feasible parameter set within the bounds (every run refused: snap-back)")
+    held = base_eval["rms_held_out"]
+    score_part = "held_out" if held is not None else "calibration"
+    base_score = selection.score(base_eval[f"rms_{score_part}"], 0)
+    log(f"  base fit: {report.fmt_theta(base['theta'])}, rms calibration {base_eval['rms_calibration']:.4f}, "
+        f"held-out {held if held is None else round(held, 4)}, whole {base_eval['rms_whole']:.4f} "
+        f"({base['evaluations']} evaluations, {len(runner.log)} runs)")
+
+    chosen = [e for e in effects_mod.EFFECTS if only_effects is None or e.name in only_effects]
+
+    def try_effect(e):
+        ok, why = e.available(ctx)
+        if not ok:
+            return {"name": e.name, "available": False, "reason": why, "signature": e.signature}
+        f = problem.fit(e)
+        ev = _evaluate(problem, f["theta"], e)
+        if ev is None:
+            return {"name": e.name, "available": True, "reason": "no feasible fit", "score": None}
+        k = len(e.params(ctx))
+        _, eff = problem.split(f["theta"], e)
+        return {"name": e.name, "available": True, "signature": e.signature, "added_parameters": k,
+                "parameters": e.describe(eff), "raw_parameters": eff,
+                "base_parameters": {p.name: f["theta"][p.name] for p in mp.free},
+                "rms_calibration": ev["rms_calibration"], "rms_held_out": ev["rms_held_out"],
+                "rms_whole": ev["rms_whole"], "score": selection.score(ev[f"rms_{score_part}"], k),
+                "structured": ev["structured"], "evaluations": f["evaluations"], "_eval": ev, "_effect": e}
+
+    with ThreadPoolExecutor(max_workers=max(1, min(jobs, 2))) as pool:
+        cands = list(pool.map(try_effect, chosen))
+    for c in cands:
+        if c.get("score") is not None:
+            log(f"  {c['name']}: {report.fmt_theta(c['raw_parameters'])} score {c['score']:.4f} "
+                f"(base {base_score:.4f})")
+        else:
+            log(f"  {c['name']}: not available: {c.get('reason')}")
+    sel = selection.choose(base_score, cands)
+    after = next((c for c in cands if c["name"] == sel), None)
+    after_eval = after["_eval"] if after else base_eval
+    verdict = selection.verdict(sel, after_eval["structured"])
+    log(f"  verdict: {verdict}")
+    rep = report.build(ds, obs, geoms, resolution, mp, start, initial, base, base_eval, base_score, score_part,
+                       cands, sel, after, after_eval, verdict, runner, time.time() - t0)
+    report.write(out_dir, rep, obs, initial, base_eval, after_eval, sel)
+    return rep

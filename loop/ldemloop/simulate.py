@@ -1,0 +1,225 @@
+"""Running ldem, the cache of normalised runs, and the exact scaling in E and f_t.
+
+The quasi-static solver is small-strain (reference geometry), so a run scales exactly: at a fixed
+brittleness (characteristic length l_ch = E·G_f/f_t²) and fixed shape parameters (softening kink, grading,
+heterogeneity cv, lattice Poisson ratio), multiplying E by a and f_t/E by b multiplies every force by a·b
+and every displacement by b (the bar law is homogeneous: F = EA·g(ε/ε_p), k_r depends only on l_ch/Lc).
+So only the shape parameters need a simulation. Each run is made with the reference material E0, ε0 and
+G_f0 = l_ch·E0·ε0², and `Model.curve` scales it to the wanted E and f_t.
+
+The cache is a grid: l_ch on a logarithmic grid (LOG_LCH_STEP per node), each other shape parameter on its
+own grid (given by the effect). A model at arbitrary shape parameters is the multilinear interpolation of
+the neighbouring grid runs, point by point at equal control (all runs of a specimen share the same control
+ramp), so the objective is continuous in every parameter. Runs are keyed by the hash of their case text and
+kept in OUT_DIR/runs/<hash>/ (reactions.npz once read), so a rerun of the loop reuses them.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+import os
+import shutil
+import subprocess
+import threading
+import time
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+from .specimens import SimCurve
+
+E_REF = 1.0e10       # reference modulus of every run [Pa]
+EPS_REF = 1.0e-4     # reference peak strain (f_t0 = 1 MPa)
+# Grid step of log10(l_ch): 0.1 = 26 % per node. Between neighbours the load changes by a few percent at
+# most, so the linear interpolation error is well below the 1 % noise of the self-test.
+LOG_LCH_STEP = 0.1
+# Largest admissible brittleness: the lattice refuses bars with k_r < 1; k_r = 0.695·l_ch/Lc for the
+# longitudinal bars at ν = 0.25 (theory sheet §2), so l_ch/Lc < 1.44 is snap-back. The loop treats such
+# points as infeasible (a large objective), never as a crash.
+
+
+class SimulationError(Exception):
+    """ldem failed for a reason other than an infeasible (snap-back) parameter set: exit status 1."""
+
+
+class Infeasible(Exception):
+    """ldem refused the parameter set (k_r < 1, snap-back): the optimiser sees a large penalty."""
+
+
+def material_toml(l_ch: float, shape: dict, geometry, density: float) -> str:
+    """The [material] table of a reference run at brittleness l_ch and the given shape parameters.
+
+    shape keys (all optional): nu_lattice, softening_psi, weibull_cv (+ weibull_seed, correlation_length),
+    gf_grading_ratio (top/bottom ratio of G_f through the depth, mean kept)."""
+    g0 = l_ch * E_REF * EPS_REF ** 2
+    lines = ["[material]", f"young_modulus = {E_REF!r}", f"density = {density!r}"]
+    nu = shape.get("nu_lattice", 0.25)
+    lines.append(f"poisson_ratio = {nu!r}")
+    ratio = shape.get("gf_grading_ratio", 1.0)
+    if abs(ratio - 1.0) > 1e-12:
+        depth = geometry.modules[1] * geometry.spacing
+        bottom = 2 * g0 / (1 + ratio)          # linear from bottom to top, mean over the depth = g0
+        lines.append(f'fracture_energy = {{ kind = "linear", axis = "y", from = {bottom!r}, to = {ratio * bottom!r}, '
+                     f"start = 0.0, end = {depth!r} }}")
+    else:
+        lines.append(f"fracture_energy = {g0!r}")
+    cv = shape.get("weibull_cv", 0.0)
+    if cv > 0:
+        lines.append(f'peak_strain = {{ kind = "weibull", mean = {EPS_REF!r}, cv = {cv!r}, '
+                     f'correlation_length = {shape["correlation_length"]!r}, seed = {int(shape.get("weibull_seed", 0))} }}')
+    else:
+        lines.append(f"peak_strain = {EPS_REF!r}")
+    psi = shape.get("softening_psi")
+    if psi is not None:
+        lines.append('softening = "bilinear"')
+        lines.append(f"kink_stress_ratio = {psi!r}")
+        lines.append(f"kink_strain_fraction = {shape.get('softening_r', 2.0 / 9.0)!r}")
+    return "\n".join(lines)
+
+
+class Runner:
+    """Runs ldem cases (at most `jobs` at once) into out_dir/runs/<hash>/ and keeps a log of every run."""
+
+    def __init__(self, ldem: str, out_dir: str, jobs: int = 2):
+        self.ldem = ldem
+        self.root = os.path.join(out_dir, "runs")
+        os.makedirs(self.root, exist_ok=True)
+        self.jobs = max(1, min(int(jobs), 2))   # the machine has 2 cores shared with others
+        self.log = []            # one dict per run actually simulated (not cache hits)
+        self.cache_hits = 0
+        # at most `jobs` ldem processes at once, whatever the number of threads asking (candidate fits run
+        # in parallel threads); one lock per run so that two threads never simulate the same case
+        self._slots = threading.Semaphore(self.jobs)
+        self._locks = {}
+        self._guard = threading.Lock()
+
+    def run_many(self, cases: list) -> list:
+        """cases: list of (case_text, reader). Returns list of SimCurve or Infeasible instances."""
+        if len(cases) == 1:
+            return [self._run_one(*cases[0])]
+        with ThreadPoolExecutor(max_workers=len(cases)) as pool:
+            return list(pool.map(lambda c: self._run_one(*c), cases))
+
+    def _run_one(self, text: str, reader):
+        key = hashlib.sha1(text.encode()).hexdigest()[:16]
+        with self._guard:
+            lock = self._locks.setdefault(key, threading.Lock())
+        with lock:
+            return self._run_locked(key, text, reader)
+
+    def _run_locked(self, key: str, text: str, reader):
+        d = os.path.join(self.root, key)
+        npz = os.path.join(d, "curve.npz")
+        bad = os.path.join(d, "infeasible.txt")
+        if os.path.exists(npz):
+            self.cache_hits += 1
+            with np.load(npz) as a:
+                return SimCurve.from_arrays(a)
+        if os.path.exists(bad):
+            self.cache_hits += 1
+            return Infeasible(open(bad).read())
+        os.makedirs(d, exist_ok=True)
+        case = os.path.join(d, "case.toml")
+        with open(case, "w") as f:
+            f.write(text)
+        res = os.path.join(d, "result")
+        env = dict(os.environ, OMP_NUM_THREADS="1", OMP_WAIT_POLICY="passive")
+        with self._slots:
+            t0 = time.time()
+            p = subprocess.run([self.ldem, "run", case, "--out", res, "--no-plots", "--quiet", "--threads", "1"],
+                               capture_output=True, text=True, env=env)
+            wall = time.time() - t0
+        if p.returncode != 0:
+            err = (p.stderr or p.stdout).strip()
+            if "snap-back" in err or "k_r" in err or "admissible" in err:
+                with open(bad, "w") as f:
+                    f.write(err)
+                self.log.append({"run": key, "wall_s": round(wall, 2), "status": "infeasible"})
+                return Infeasible(err)
+            tail = "\n".join(err.splitlines()[-15:])
+            raise SimulationError(f"ldem run {case} failed (exit {p.returncode}):\n{tail}")
+        curve = reader(res)
+        np.savez(npz, **curve.to_arrays())
+        # keep the small files, drop the HDF5 of every cached run (the cache needs only the curve)
+        for f in ("results.h5", "results.xdmf"):
+            try:
+                os.remove(os.path.join(res, f))
+            except OSError:
+                pass
+        self.log.append({"run": key, "wall_s": round(wall, 2), "status": "ok", "steps": int(len(curve.load) - 1),
+                         "unconverged_steps": curve.unconverged})
+        return curve
+
+
+class SpecimenModel:
+    """The simulated test of one specimen on a grid of shape parameters, scaled to any E and f_t."""
+
+    def __init__(self, name, builder, geometry, runner: Runner, final_control: float, steps: int,
+                 density: float):
+        self.name, self.builder, self.g, self.runner = name, builder, geometry, runner
+        self.final_control, self.steps, self.density = final_control, steps, density
+
+    def _case(self, l_ch: float, shape: dict) -> tuple:
+        mat = material_toml(l_ch, shape, self.g, self.density)
+        text = self.builder.case_toml(self.g, f"loop_{self.name}", mat, self.final_control, self.steps)
+        return text, (lambda d: self.builder.read(d, self.g))
+
+    def runs_for(self, l_ch: float, shape_grid: dict) -> list:
+        """The grid corners around (l_ch, shape) as [(weight, l_ch_node, shape_node)]."""
+        x = math.log10(l_ch) / LOG_LCH_STEP
+        i0 = math.floor(x)
+        axes = [[(1 - (x - i0), ("l_ch", 10 ** (i0 * LOG_LCH_STEP))),
+                 (x - i0, ("l_ch", 10 ** ((i0 + 1) * LOG_LCH_STEP)))]]
+        fixed = {}
+        for key, (value, nodes) in shape_grid.items():
+            if nodes is None:             # not interpolated (e.g. a seed, a correlation length)
+                fixed[key] = value
+                continue
+            nodes = np.asarray(nodes, float)
+            v = float(np.clip(value, nodes[0], nodes[-1]))
+            j = int(np.clip(np.searchsorted(nodes, v) - 1, 0, len(nodes) - 2))
+            t = (v - nodes[j]) / (nodes[j + 1] - nodes[j])
+            axes.append([(1 - t, (key, float(nodes[j]))), (t, (key, float(nodes[j + 1])))])
+        corners = []
+        for combo in itertools.product(*axes):
+            w = float(np.prod([c[0] for c in combo]))
+            if w < 1e-12:
+                continue
+            shape = dict(fixed)
+            lch = None
+            for _, (k, v) in combo:
+                if k == "l_ch":
+                    lch = v
+                else:
+                    shape[k] = v
+            corners.append((w, lch, shape))
+        return corners
+
+    def normalised(self, l_ch: float, shape_grid: dict, seeds=(None,)) -> SimCurve | Infeasible:
+        """The reference-material curve at l_ch and shape (interpolated; averaged over seeds if given)."""
+        corners = []
+        for s in seeds:
+            for w, lch, shape in self.runs_for(l_ch, shape_grid):
+                if s is not None:
+                    shape = dict(shape, weibull_seed=s)
+                corners.append((w / len(seeds), lch, shape))
+        results = self.runner.run_many([self._case(lch, sh) for _, lch, sh in corners])
+        for r in results:
+            if isinstance(r, Infeasible):
+                return r
+        load = sum(w * r.load for (w, _, _), r in zip(corners, results))
+        ch = {k: sum(w * r.channels[k] for (w, _, _), r in zip(corners, results)) for k in results[0].channels}
+        it = np.max([r.iterations for r in results], axis=0)
+        return SimCurve(load, ch, it, max(r.unconverged for r in results))
+
+    def curve(self, E: float, f_t: float, l_ch: float, shape_grid: dict, seeds=(None,)):
+        """The test at modulus E, tensile strength f_t, brittleness l_ch: scaled from the reference runs."""
+        n = self.normalised(l_ch, shape_grid, seeds)
+        if isinstance(n, Infeasible):
+            return n
+        a = E / E_REF
+        b = (f_t / E) / EPS_REF
+        return n.scaled(a * b, b)
