@@ -1,0 +1,56 @@
+#pragma once
+// A bonded packing as the one ldem Network (nodes = particle centres with their masses, bars =
+// bonds of BarKind::bond carrying the *normal* part of the parallel bond: EA = E·A_b, ε_p, ε_r
+// and fracture area A_b), so the existing translational solver can already run a bonded packing
+// with central bonds; and the rotational data the later rotational solver needs in a side
+// structure, structure of arrays, indexed like the network's nodes and bars.
+//
+// Bonds: every pair with gap ≤ bond_gap_tolerance·min(r_i, r_j) (neighbours.hpp); rest length =
+// the centre distance (so the specimen starts unstressed); bond law from make_parallel_bond
+// (constitutive/parallel_bond.hpp).  Masses ρ·(4/3)πr³ (sphere) or ρ·πr²·t (disc of thickness t);
+// moments of inertia (2/5)m r² (sphere) or ½ m r² (disc about z).
+#include <cstddef>
+#include <vector>
+
+#include "../constitutive/parallel_bond.hpp"
+#include "../network/network.hpp"
+#include "packing.hpp"
+
+namespace ldem {
+
+struct ParticleMaterial {
+  double density = 0.0;  // ρ of the particles [kg/m³]
+  BondMaterial bond;
+  // Pairs closer than this times the smaller radius are bonded.  The generator leaves fitted
+  // neighbours 1e-12·r apart; 1e-6 bonds exactly those (packing_test.cpp, particle_model_test).
+  double bond_gap_tolerance = 1e-6;
+};
+
+struct ParticleModel {
+  Network network;
+  int dimension = 3;
+  double thickness = 1.0;  // t of a 2D model [m]
+  // Per particle, in node order.
+  std::vector<double> radius;             // [m]
+  std::vector<double> moment_of_inertia;  // [kg·m²]
+  // Per bond, in the network's bar order (after arrange_slabs).
+  std::vector<double> bond_radius;                // R_b [m]
+  std::vector<double> shear_stiffness;            // k_s [N/m]
+  std::vector<double> bending_stiffness;          // k_b [N·m/rad]
+  std::vector<double> twist_stiffness;            // k_t [N·m/rad]
+  std::vector<double> bond_area;                  // A_b [m²]
+  std::vector<double> polar_moment;               // J [m⁴]
+  double cohesion = 0.0, friction_tangent = 0.0;  // Mohr–Coulomb limit of every bond
+  std::size_t unbonded_particles = 0;             // particles with no bond ("rattlers")
+
+  // The full law of bar `b` (for the rotational solver and the tests).
+  [[nodiscard]] ParallelBond bond(std::size_t b) const;
+  // Unit reference direction n0 of bar b (from node_a to node_b, reference positions).
+  [[nodiscard]] std::array<double, 3> reference_direction(std::size_t b) const;
+};
+
+// Throws std::invalid_argument for a bad material and for bonds that would snap back (how many,
+// the longest such bond and the length limit).
+ParticleModel build_particle_model(const Packing& packing, const ParticleMaterial& material);
+
+}  // namespace ldem

@@ -1,0 +1,62 @@
+#pragma once
+// Orientation of a particle as a unit quaternion q = (w, x, y, z), rotation matrix R(q) taking
+// body-frame vectors to the world frame.
+//
+// Update over a time step with the world-frame angular velocity ω (constant over the step):
+//   q ← exp(½ ω Δt) ⊗ q,   exp(½ ω Δt) = (cos(|ω|Δt/2), sin(|ω|Δt/2) ω/|ω|)
+// the exact exponential map of a constant rotation rate (e.g. Omelyan 1998, Computers in Physics
+// 12:97; Wang 2009, "A new algorithm to model the dynamics of 3-D bonded rigid bodies with
+// rotations", Acta Geotechnica 4:117).  Both factors are unit quaternions, so only round-off
+// moves |q| from 1; the update renormalises every step, which keeps |q| − 1 at a few ulps and
+// R(q) orthonormal to round-off however many steps are taken (tests/particles/rotation_test.cpp).
+// Small angles use the Taylor series of sin(x)/x so ω → 0 is exact.
+#include <array>
+#include <cmath>
+
+namespace ldem {
+
+struct Quaternion {
+  double w = 1.0, x = 0.0, y = 0.0, z = 0.0;
+
+  [[nodiscard]] double norm() const { return std::sqrt(w * w + x * x + y * y + z * z); }
+  [[nodiscard]] Quaternion normalised() const {
+    const double n = norm();
+    return {w / n, x / n, y / n, z / n};
+  }
+  // Rotation matrix, row-major.
+  [[nodiscard]] std::array<double, 9> matrix() const {
+    return {1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z),       2.0 * (x * z + w * y),
+            2.0 * (x * y + w * z),       1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x),
+            2.0 * (x * z - w * y),       2.0 * (y * z + w * x),       1.0 - 2.0 * (x * x + y * y)};
+  }
+  [[nodiscard]] std::array<double, 3> rotate(const std::array<double, 3>& v) const {
+    const auto m = matrix();
+    return {m[0] * v[0] + m[1] * v[1] + m[2] * v[2], m[3] * v[0] + m[4] * v[1] + m[5] * v[2],
+            m[6] * v[0] + m[7] * v[1] + m[8] * v[2]};
+  }
+};
+
+// Hamilton product a ⊗ b (apply b, then a).
+inline Quaternion operator*(const Quaternion& a, const Quaternion& b) {
+  return {
+      a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+      a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
+}
+
+// The unit quaternion of the rotation vector φ (axis φ/|φ|, angle |φ|): exp(φ/2).
+inline Quaternion rotation_quaternion(const std::array<double, 3>& phi) {
+  const double angle = std::sqrt(phi[0] * phi[0] + phi[1] * phi[1] + phi[2] * phi[2]);
+  const double h = 0.5 * angle;
+  // sin(h)/angle = ½·sinc(h); Taylor to h⁴ below 1e-4 (error < h⁶/5040 ≈ 2e-28, far below ulp).
+  const double s =
+      h < 1e-4 ? 0.5 * (1.0 - h * h / 6.0 + h * h * h * h / 120.0) : std::sin(h) / angle;
+  return {std::cos(h), s * phi[0], s * phi[1], s * phi[2]};
+}
+
+// q after a step Δt at world-frame angular velocity ω [rad/s] (exact for constant ω).
+inline Quaternion advance_orientation(const Quaternion& q, const std::array<double, 3>& omega,
+                                      double dt) {
+  return (rotation_quaternion({omega[0] * dt, omega[1] * dt, omega[2] * dt}) * q).normalised();
+}
+
+}  // namespace ldem
