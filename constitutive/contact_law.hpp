@@ -11,11 +11,15 @@
 // displacement, limited by Coulomb friction (Cundall & Strack 1979, Géotechnique 29:47):
 //   trial  ξ* = ξ + Δu_t,  F* = −k_t ξ*
 //   stick  |F*| ≤ μ F_n:  F_t = F*,  ξ ← ξ*
-//   slip   |F*| > μ F_n:  F_t = μ F_n F*/|F*|,  ξ ← −F_t/k_t,  slip s = |ξ*| − |ξ|,
-//          dissipated μ F_n·s (the friction force times the slip distance).
-// Over a continuous slide the spring energy ½ k_t |ξ|² plus the returned dissipation equals the
-// work of F_t exactly for a piecewise-linear path taken in one call; with many small increments
-// of a curved path the difference is O(Δu²) per step.
+//   slip   |F*| > μ F_n:  F_t = μ F_n F*/|F*|,  ξ ← −F_t/k_t,  slip s = |ξ*| − |ξ_new|,
+//          dissipated  μ F_n·s + ½ k_t (max(|ξ_old| − μ F_n/k_t, 0))².
+// The first term is the friction force times the slip distance.  The second is nonzero only when
+// the cone has shrunk below the old spring (F_n dropped): the spring then first slides back to the
+// cone under a friction force falling from k_t|ξ_old| to μ F_n, releasing ½ k_t (|ξ_old|² − b²),
+// b = μF_n/k_t, of which μ F_n·(|ξ_old| − b) is already in the first term.  So for a step whose
+// increment is collinear with ξ the returned dissipation plus the change of the spring energy
+// ½ k_t |ξ|² equals the work of F_t exactly; for a turning increment the return mapping is
+// first-order accurate in the step (Simo & Hughes 1998, "Computational Inelasticity", §2.2).
 //
 // Sign convention: Δu_t is the tangential displacement of particle j relative to i at the
 // contact point; F_t acts on j (−F_t on i), like F_n n on j with n = (x_j − x_i)/|x_j − x_i|.
@@ -33,7 +37,7 @@ struct TangentialResponse {
   std::array<double, 3> force{};   // F_t on particle j [N]
   std::array<double, 3> spring{};  // new elastic tangential displacement ξ [m]
   double energy = 0.0;             // ½ k_t |ξ|² [J]
-  double dissipated = 0.0;         // μ F_n·slip in this call [J]
+  double dissipated = 0.0;         // friction work in this call [J] (see the header)
   double slip = 0.0;               // slip distance in this call [m]
   bool sliding = false;
 };
@@ -75,7 +79,10 @@ struct ContactLaw {
       const double f = kept / trial_length;
       r.spring = {f * trial[0], f * trial[1], f * trial[2]};
       r.slip = trial_length - kept;
-      r.dissipated = limit * r.slip;
+      const double old_length =
+          std::sqrt(spring[0] * spring[0] + spring[1] * spring[1] + spring[2] * spring[2]);
+      const double released = std::max(old_length - kept, 0.0);
+      r.dissipated = limit * r.slip + 0.5 * tangential_stiffness * released * released;
       r.sliding = true;
     }
     for (int k = 0; k < 3; ++k) r.force[k] = -tangential_stiffness * r.spring[k];
