@@ -22,11 +22,11 @@ from .specimens import UnsupportedError, builder_for
 
 # Quasi-static increments per run. All runs of a specimen share the control ramp 0 → final_control; the
 # peak then falls at 5–15 % of the ramp, i.e. 20–60 increments up to the peak (peak load within ~0.5 %).
-STEPS = 400
+STEPS = 150
 # The normalised final control covers the measured range at the starting f_t/E divided by this factor, so
 # the fit may lower f_t/E by as much before the model stops short of the data (beyond its end the model
-# keeps its last, tail, value).
-CONTROL_MARGIN = 2.0
+# keeps its last, tail, value). With STEPS = 150 the peak of a notched beam falls after ~10-20 increments.
+CONTROL_MARGIN = 1.5
 
 
 def _final_control(spec_obs, g, f_over_E):

@@ -215,6 +215,23 @@ class SpecimenModel:
         it = np.max([r.iterations for r in results], axis=0)
         return SimCurve(load, ch, it, max(r.unconverged for r in results))
 
+    def direct(self, E: float, f_t: float, G_f: float, shape: dict, seeds=(None,)):
+        """One exact run (no grid, no interpolation) at E, f_t, G_f and plain shape values, averaged over the
+        seeds, scaled: what the self-test uses to make synthetic measurements off the cache's grid."""
+        l_ch = E * G_f / f_t ** 2
+        cases = []
+        for s in seeds:
+            sh = dict(shape) if s is None else dict(shape, weibull_seed=s)
+            cases.append(self._case(l_ch, sh))
+        rs = self.runner.run_many(cases)
+        for r in rs:
+            if isinstance(r, Infeasible):
+                return r
+        n = SimCurve(sum(r.load for r in rs) / len(rs),
+                     {k: sum(r.channels[k] for r in rs) / len(rs) for k in rs[0].channels}, rs[0].iterations)
+        b = (f_t / E) / EPS_REF
+        return n.scaled((E / E_REF) * b, b)
+
     def curve(self, E: float, f_t: float, l_ch: float, shape_grid: dict, seeds=(None,)):
         """The test at modulus E, tensile strength f_t, brittleness l_ch: scaled from the reference runs."""
         n = self.normalised(l_ch, shape_grid, seeds)

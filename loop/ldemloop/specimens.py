@@ -20,10 +20,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-# Lattice resolution: modules through the depth. coarse is for tests and the self-test (seconds per run),
-# normal for the dataset runs. A lattice of depth/10 resolves the ligament of a half-notched beam with 5
-# modules, enough for the peak within a few percent of the depth/20 lattice (measured in the report).
-RESOLUTION_MODULES = {"coarse": 10, "normal": 20}
+# Lattice resolution: modules through the depth (the builder picks the count nearest to this for which the
+# supports fall on nodes). "test" is for the self-test (its synthetic data are made on the same lattice, so
+# the lattice error cancels), "coarse" and "normal" for measured data. The quasi-static solver costs
+# ~13 ms per secant iteration on a 28 x 8 beam on this machine, so "normal" is for single runs only.
+RESOLUTION_MODULES = {"test": 6, "coarse": 10, "normal": 20}
 
 
 class UnsupportedError(Exception):
@@ -191,7 +192,11 @@ class ThreePointBending:
         out += ['[solver]', 'method = "quasi_static"', "",
                 "[quasi_static]", f"steps = {steps}", 'control_nodes = "mouth_right"',
                 'control_reference = "mouth_left"', 'control_component = "x"',
-                f"final_control = {_fmt(final_control)}", "max_iterations = 200", "tolerance = 1e-6", ""]
+                f"final_control = {_fmt(final_control)}", "max_iterations = 200",
+                # relative out-of-balance 1e-3: the load factor then agrees with a 1e-6 solve to 3e-4
+                # (measured on a half-notched beam, 100 steps), far below the 1 % noise of the self-test,
+                # at a fifth of the secant iterations
+                "tolerance = 1e-3", ""]
         bcs = [("support_left", "y", 0.0), ("support_right", "y", 0.0), ("support_left", "x", 0.0),
                ("zfix_left", "z", 0.0), ("zfix_right", "z", 0.0), ("zfix_load", "z", 0.0),
                ("load", "y", -1e-4)]   # the loading pattern: scaled by the solver's load factor

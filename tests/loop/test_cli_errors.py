@@ -1,0 +1,53 @@
+#!/usr/bin/python3
+"""The loop's command line refuses what it cannot do, with exit status 2 and a message that names it:
+a kind with no builder (names the kind and the supported kinds), a malformed dataset (the DatasetError text).
+
+    /usr/bin/python3 tests/loop/test_cli_errors.py LDEM
+"""
+
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
+LOOP = os.path.join(ROOT, "loop", "ldem_loop.py")
+MEASURED = os.path.join(ROOT, "validation", "measured")
+
+failed = 0
+
+
+def run(dataset, ldem):
+    out = tempfile.mkdtemp(prefix="ldem_loop_cli_")
+    p = subprocess.run([sys.executable, LOOP, dataset, "--ldem", ldem, "--out", out], capture_output=True, text=True)
+    shutil.rmtree(out, ignore_errors=True)
+    return p.returncode, p.stderr
+
+
+def check(name, ok, detail):
+    global failed
+    print(("ok    " if ok else "FAIL  ") + name + ("" if ok else f": {detail}"))
+    failed += not ok
+
+
+ldem = sys.argv[1]
+for d in ("rae2021_rock_strength", "rethore2018_pmma"):
+    rc, err = run(os.path.join(MEASURED, d), ldem)
+    check(f"{d}: exit 2 naming the kind and the supported kinds",
+          rc == 2 and err.startswith("error: dataset kind") and "supported kinds: three_point_bending" in err,
+          (rc, err))
+
+# a malformed copy: an unknown key in a specimen
+tmp = tempfile.mkdtemp(prefix="ldem_loop_bad_")
+bad = os.path.join(tmp, "gregoire2013_beams")
+shutil.copytree(os.path.join(MEASURED, "gregoire2013_beams"), bad)
+text = open(os.path.join(bad, "experiment.toml")).read().replace("notch_depth = { value = 25", "notch_dept = { value = 25")
+open(os.path.join(bad, "experiment.toml"), "w").write(text)
+rc, err = run(bad, ldem)
+check("malformed dataset: exit 2 with the DatasetError naming file and key",
+      rc == 2 and err.startswith("error: experiment.toml: specimens.half_notched.notch_dept"), (rc, err))
+shutil.rmtree(tmp, ignore_errors=True)
+print(f"{3 - failed} passed, {failed} failed")
+sys.exit(1 if failed else 0)
