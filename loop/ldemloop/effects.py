@@ -64,6 +64,10 @@ class Effect:
     def shape(self, p: dict, ctx) -> dict:
         return {}
 
+    def neutral(self, ctx) -> dict:
+        """Parameter values with which the effect reproduces the base model (a refit starts there too)."""
+        return {}
+
     def post(self, obs, x_model, load_model, p: dict):
         return x_model, load_model
 
@@ -97,6 +101,9 @@ class Compliance(Effect):
         return [Param("compliance", "m/N", 0.0, 3.0 * cp, start=0.2 * cp),
                 Param("offset", "m", -0.5 * xp, 0.5 * xp, start=0.0)]
 
+    def neutral(self, ctx):
+        return {"compliance": 0.0, "offset": 0.0}
+
     def post(self, obs, x_model, load_model, p):
         if obs.x_quantity not in DISPLACEMENT_ABSCISSAE:
             return x_model, load_model
@@ -123,6 +130,9 @@ class SofteningShape(Effect):
     def params(self, ctx):
         return [Param("psi", "-", 0.15, 0.9, start=0.5)]
 
+    def neutral(self, ctx):
+        return {"psi": 7.0 / 9.0}
+
     def shape(self, p, ctx):
         return {"softening_psi": (p["psi"], self.GRID)}
 
@@ -130,13 +140,14 @@ class SofteningShape(Effect):
 class Heterogeneity(Effect):
     """Weibull random field of the bar peak strain (strength) with coefficient of variation cv, mean kept,
     correlation length = the material's maximum aggregate size if reported, else depth/10 (never below Lc);
-    the curve is the mean over three seeds (a stable objective).
+    one seed (seed 1) on the cv grid: the same uniform numbers at every cv, so the curve changes smoothly with
+    cv (more seeds average better but cost a run each per grid node).
     Signature: the peak lower and rounder than the homogeneous model at the same mean strength, pre-peak
     nonlinearity (residual negative just before the peak), stronger in unnotched than in notched beams."""
     name = "heterogeneity"
     signature = "residual negative around the peak (rounded, lower peak), pre-peak nonlinearity"
     GRID = (0.0, 0.1, 0.2, 0.3, 0.4)
-    seeds = (1, 2, 3)
+    seeds = (1,)
 
     def params(self, ctx):
         return [Param("cv", "-", 0.0, 0.4, start=0.15)]
@@ -147,6 +158,9 @@ class Heterogeneity(Effect):
                if "max_aggregate_size" in m and m["max_aggregate_size"].value]
         size = agg[0] if agg else g.depth / 10
         return max(size, g.spacing)
+
+    def neutral(self, ctx):
+        return {"cv": 0.0}
 
     def shape(self, p, ctx):
         return {"weibull_cv": (p["cv"], self.GRID), "correlation_length": (self.correlation_length(ctx), None)}
@@ -165,6 +179,9 @@ class Grading(Effect):
 
     def params(self, ctx):
         return [Param("gf_top_bottom_ratio", "-", 1 / 3, 3.0, log=True, start=1.0)]
+
+    def neutral(self, ctx):
+        return {"gf_top_bottom_ratio": 1.0}
 
     def shape(self, p, ctx):
         return {"gf_grading_ratio": (p["gf_top_bottom_ratio"], self.GRID)}
@@ -199,6 +216,9 @@ class Poisson(Effect):
         lo, hi = p.bounds if p.bounds else (0.05, 0.45)
         lo, hi = max(lo, 0.05), min(hi, 0.45)
         return [Param("nu", "-", lo, hi, start=p.value if p.value and lo < p.value < hi else 0.5 * (lo + hi))]
+
+    def neutral(self, ctx):
+        return {"nu": 0.25} if self.params(ctx) else {}
 
     def shape(self, p, ctx):
         if "nu" in p:

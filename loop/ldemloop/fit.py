@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
+from scipy.optimize import differential_evolution, minimize
 
 from . import metrics
 from .effects import Param
@@ -67,9 +67,14 @@ class Problem:
         self.material = material
         self.ctx = ctx
         self.evaluations = 0
+        self.anchor_lch = None      # l_ch of the base fit, set before the candidates are fitted
 
     def parameters(self, effect) -> list:
         return list(self.material.free) + (effect.params(self.ctx) if effect else [])
+
+    def l_ch(self, theta_phys: dict) -> float:
+        mat, _ = self.split(theta_phys, None)
+        return mat["young_modulus"] * mat["fracture_energy"] / mat["tensile_strength"] ** 2
 
     def split(self, theta_phys: dict, effect):
         mat = dict(self.material.fixed)
@@ -86,7 +91,7 @@ class Problem:
         seeds = effect.seeds if effect else (None,)
         curves = {}
         for spec, model in self.models.items():
-            c = model.curve(E, ft, l_ch, shape, seeds)
+            c = model.curve(E, ft, l_ch, shape, seeds, anchor=self.anchor_lch if effect else None)
             if isinstance(c, Infeasible):
                 return c
             curves[spec] = c
@@ -110,10 +115,45 @@ class Problem:
             n += 1
         return tot / n if n else float("nan")
 
-    def fit(self, effect=None, log=None):
-        """Minimise the calibration objective; returns dict(theta, objective, evaluations, converged)."""
+    def fit(self, effect=None, starts=None):
+        """Minimise the calibration objective: differential evolution over the unit cube of the parameters
+        (a global search: the objective has local minima, because the coarse lattice's curves have
+        snap-through drops whose position moves with l_ch and the interpolation between l_ch nodes is exact
+        only at the nodes), then Nelder–Mead from the best point and from each given start (dicts of values
+        by name, e.g. the base fit with the effect switched off, so a candidate is never worse than the base
+        model on the calibration data). Fixed seed: the same dataset gives the same fit.
+        Returns dict(theta, objective, evaluations, converged)."""
         params = self.parameters(effect)
-        start = np.array([p.to_unit(p.start if p.start is not None else 0.5 * (p.lo + p.hi)) for p in params])
+        total = 0
+        evals = [0]
+
+        def g(u):
+            evals[0] += 1
+            return self.objective({p.name: p.from_unit(ui) for p, ui in zip(params, u)}, effect)
+
+        # population 8 per parameter, 30 generations: ~1000 evaluations, each a few ms once the runs are
+        # cached; the runs it needs are those of the l_ch nodes (and effect nodes) it visits
+        de = differential_evolution(g, [(0.0, 1.0)] * len(params), popsize=8, maxiter=30, tol=1e-3, seed=1,
+                                    polish=False, init="sobol")
+        total += evals[0]
+        best = {"theta": {p.name: p.from_unit(ui) for p, ui in zip(params, de.x)}, "objective": float(de.fun)}
+        for st in [best["theta"]] + list(starts or []):
+            r = self._nelder_mead(params, effect, st, step=0.05)
+            total += r["evaluations"]
+            if r["objective"] < best["objective"]:
+                best = r
+        best["evaluations"] = total
+        best["converged"] = True
+        self.evaluations += total
+        return best
+
+    def objective(self, theta: dict, effect, part="calibration") -> float:
+        r = self.predict(theta, effect)
+        return INFEASIBLE if isinstance(r, Infeasible) else self.objective_from(r[0], part)
+
+    def _nelder_mead(self, params, effect, given, step=None):
+        start = np.array([p.to_unit(given.get(p.name, p.start if p.start is not None else 0.5 * (p.lo + p.hi)))
+                          for p in params])
         start = np.clip(start, 0.02, 0.98)
         evals = [0]
         best = [math.inf, None]
@@ -124,11 +164,7 @@ class Problem:
         def f(u):
             evals[0] += 1
             th = phys(u)
-            r = self.predict(th, effect)
-            if isinstance(r, Infeasible):
-                val = INFEASIBLE
-            else:
-                val = self.objective_from(r[0], "calibration")
+            val = self.objective(th, effect)
             if val < best[0]:
                 best[0], best[1] = val, th
             return val
@@ -136,13 +172,28 @@ class Problem:
         # initial simplex: 0.15 of the unit range along each axis (about a factor 2 for a log range of a
         # decade or more): wide enough to leave a poor start, small enough to stay in the feasible region
         simplex = [start]
-        for i in range(len(start)):
+        for i, p in enumerate(params):
+            h = step if step is not None else 0.15
             s = start.copy()
-            s[i] = s[i] + 0.15 if s[i] < 0.5 else s[i] - 0.15
+            s[i] = s[i] + h if s[i] < 0.5 else s[i] - h
             simplex.append(s)
         res = minimize(f, start, method="Nelder-Mead", bounds=[(0.0, 1.0)] * len(start),
                        options={"initial_simplex": np.array(simplex), "fatol": FATOL, "xatol": 1e-3,
                                 "maxfev": MAXFEV})
-        self.evaluations += evals[0]
         return {"theta": best[1], "objective": best[0], "evaluations": evals[0], "converged": bool(res.success),
                 "message": str(res.message)}
+
+    def base_starts(self) -> list:
+        """Starts of the base fit: the dataset's values, and l_ch moved by a factor 2 and 4 either way
+        (through G_f if it is fitted, else E, else f_t), within the bounds."""
+        free = {p.name: p for p in self.material.free}
+        out = [{}]
+        for key, power in (("fracture_energy", 1.0), ("young_modulus", 1.0), ("tensile_strength", -0.5)):
+            if key in free:
+                p = free[key]
+                for f in (0.25, 0.5, 2.0, 4.0):
+                    v = p.start * f ** power
+                    if p.lo < v < p.hi:
+                        out.append({key: v})
+                break
+        return out

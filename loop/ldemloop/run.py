@@ -17,7 +17,7 @@ from . import effects as effects_mod
 from . import metrics, report, selection
 from .fit import Problem, material_params
 from .observe import observations
-from .simulate import EPS_REF, Runner, SpecimenModel, Infeasible
+from .simulate import E_REF, EPS_REF, FeatureMissing, Runner, SpecimenModel, Infeasible
 from .specimens import UnsupportedError, builder_for
 
 # Quasi-static increments per run. All runs of a specimen share the control ramp 0 → final_control; the
@@ -27,20 +27,25 @@ STEPS = 150
 # the fit may lower f_t/E by as much before the model stops short of the data (beyond its end the model
 # keeps its last, tail, value). With STEPS = 150 the peak of a notched beam falls after ~10-20 increments.
 CONTROL_MARGIN = 1.5
+# An unnotched beam peaks at a CMOD 20x below the end of its record: at least this many increments up to
+# the measured peak (the peak load then within ~1 %), at most MAX_STEPS (cost: ~13 ms per secant iteration).
+STEPS_TO_PEAK = 12
+MAX_STEPS = 400
 
 
 def _final_control(spec_obs, g, f_over_E):
-    """Normalised final CMOD of a specimen's runs, from the measured range of its observations."""
+    """Normalised final CMOD of a specimen's runs and the number of steps, from the measured range of its
+    observations: at least STEPS_TO_PEAK increments up to the measured peak, STEPS..MAX_STEPS in all."""
     b0 = f_over_E / EPS_REF
-    need = 0.0
+    need, peak_at = 0.0, math.inf
     for o in spec_obs:
-        xmax = float(np.max(o.x))
-        if o.x_quantity == "cmod":
-            need = max(need, xmax)
-        else:
-            # a beam rotating about a hinge near the top: CMOD ≈ 4·D·δ/S (at least δ)
-            need = max(need, xmax * max(1.0, 4 * g.depth / g.span))
-    return CONTROL_MARGIN * need / b0
+        # a beam rotating about a hinge near the top: CMOD ≈ 4·D·δ/S (at least δ)
+        ratio = 1.0 if o.x_quantity == "cmod" else max(1.0, 4 * g.depth / g.span)
+        need = max(need, float(np.max(o.x)) * ratio)
+        peak_at = min(peak_at, float(o.x[np.argmax(o.y)]) * ratio)
+    final = CONTROL_MARGIN * need / b0
+    steps = int(np.clip(math.ceil(STEPS_TO_PEAK * CONTROL_MARGIN * need / max(peak_at, 1e-12)), STEPS, MAX_STEPS))
+    return final, steps
 
 
 def _evaluate(problem: Problem, theta: dict, effect):
@@ -90,16 +95,18 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="normal", cache_dir=
     for spec in sorted({o.specimen for o in obs}):
         g = builder.geometry(ds.specimens[spec], ds.loading_for(spec), resolution)
         geoms[spec] = g
-        fc = _final_control([o for o in obs if o.specimen == spec], g,
-                            start["tensile_strength"] / start["young_modulus"])
-        models[spec] = SpecimenModel(spec, builder, g, runner, fc, STEPS, density)
+        fc, steps = _final_control([o for o in obs if o.specimen == spec], g,
+                                   start["tensile_strength"] / start["young_modulus"])
+        models[spec] = SpecimenModel(spec, builder, g, runner, fc, steps, density)
+        g.run_control = {"steps": steps, "final_cmod_normalised": fc, "reference_E": E_REF,
+                         "reference_peak_strain": EPS_REF}
     ctx = effects_mod.Context(ds.kind, obs, ds.materials, geoms)
     problem = Problem(obs, models, mp, ctx)
     log(f"{ds.name}: kind {ds.kind}, {len(obs)} observation(s), fit {[p.name for p in mp.free]}, "
         f"Lc = {', '.join(f'{s}: {g.spacing:.4g} m' for s, g in geoms.items())}")
 
     initial = _evaluate(problem, start, None)
-    base = problem.fit(None)
+    base = problem.fit(None, starts=problem.base_starts())
     base_eval = _evaluate(problem, base["theta"], None)
     if base_eval is None:
         raise UnsupportedError("no feasible parameter set within the bounds (every run refused: snap-back)")
@@ -110,13 +117,20 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="normal", cache_dir=
         f"held-out {held if held is None else round(held, 4)}, whole {base_eval['rms_whole']:.4f} "
         f"({base['evaluations']} evaluations, {len(runner.log)} runs)")
 
+    problem.anchor_lch = problem.l_ch(base["theta"])
     chosen = [e for e in effects_mod.EFFECTS if only_effects is None or e.name in only_effects]
 
     def try_effect(e):
         ok, why = e.available(ctx)
         if not ok:
             return {"name": e.name, "available": False, "reason": why, "signature": e.signature}
-        f = problem.fit(e)
+        try:
+            # from the base fit with the effect switched off (never worse than the base model) and from the
+            # base fit with the effect's own start
+            f = problem.fit(e, starts=[{**base["theta"], **e.neutral(ctx)}])
+        except FeatureMissing as fm:
+            return {"name": e.name, "available": False, "signature": e.signature,
+                    "reason": f"this ldem binary lacks the feature: {fm}"}
         ev = _evaluate(problem, f["theta"], e)
         if ev is None:
             return {"name": e.name, "available": True, "reason": "no feasible fit", "score": None}
@@ -126,11 +140,24 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="normal", cache_dir=
                 "parameters": e.describe(eff), "raw_parameters": eff,
                 "base_parameters": {p.name: f["theta"][p.name] for p in mp.free},
                 "rms_calibration": ev["rms_calibration"], "rms_held_out": ev["rms_held_out"],
-                "rms_whole": ev["rms_whole"], "score": selection.score(ev[f"rms_{score_part}"], k),
+                "rms_whole": ev["rms_whole"], "lch_over_base_lch": problem.l_ch(f["theta"]) / problem.anchor_lch,
+                "score": selection.score(ev[f"rms_{score_part}"], k),
                 "structured": ev["structured"], "evaluations": f["evaluations"], "_eval": ev, "_effect": e}
 
     with ThreadPoolExecutor(max_workers=max(1, min(jobs, 2))) as pool:
         cands = list(pool.map(try_effect, chosen))
+    # The base model at the base parameters of every candidate's refit: a refit may have found a better
+    # minimum of the base model itself; then that is the base fit (and "none" is scored there), so an effect
+    # is never selected for a better optimisation of the base model.
+    for c in cands:
+        if c.get("base_parameters"):
+            th = dict(c["base_parameters"])
+            if problem.objective(th, None) < base["objective"]:
+                base = dict(base, theta=th, objective=problem.objective(th, None), improved_by=c["name"])
+    if base.get("improved_by"):
+        base_eval = _evaluate(problem, base["theta"], None)
+        base_score = selection.score(base_eval[f"rms_{score_part}"], 0)
+        log(f"  base fit improved from the {base['improved_by']} refit: {report.fmt_theta(base['theta'])}")
     for c in cands:
         if c.get("score") is not None:
             log(f"  {c['name']}: {report.fmt_theta(c['raw_parameters'])} score {c['score']:.4f} "

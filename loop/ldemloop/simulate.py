@@ -45,6 +45,10 @@ class SimulationError(Exception):
     """ldem failed for a reason other than an infeasible (snap-back) parameter set: exit status 1."""
 
 
+class FeatureMissing(Exception):
+    """This ldem binary does not know a key the run needs (an effect whose C++ feature is not built yet)."""
+
+
 class Infeasible(Exception):
     """ldem refused the parameter set (k_r < 1, snap-back): the optimiser sees a large penalty."""
 
@@ -84,7 +88,7 @@ class Runner:
     """Runs ldem cases (at most `jobs` at once) into out_dir/runs/<hash>/ and keeps a log of every run."""
 
     def __init__(self, ldem: str, out_dir: str, jobs: int = 2):
-        self.ldem = ldem
+        self.ldem = os.path.abspath(ldem)
         self.root = os.path.join(out_dir, "runs")
         os.makedirs(self.root, exist_ok=True)
         self.jobs = max(1, min(int(jobs), 2))   # the machine has 2 cores shared with others
@@ -129,8 +133,15 @@ class Runner:
         env = dict(os.environ, OMP_NUM_THREADS="1", OMP_WAIT_POLICY="passive")
         with self._slots:
             t0 = time.time()
-            p = subprocess.run([self.ldem, "run", case, "--out", res, "--no-plots", "--quiet", "--threads", "1"],
-                               capture_output=True, text=True, env=env)
+            for attempt in range(30):
+                try:
+                    p = subprocess.run([self.ldem, "run", case, "--out", res, "--no-plots", "--quiet",
+                                        "--threads", "1"], capture_output=True, text=True, env=env)
+                    break
+                except OSError as e:   # the binary is being rebuilt (text file busy / replaced): wait
+                    if attempt == 29:
+                        raise SimulationError(f"cannot start {self.ldem}: {e}")
+                    time.sleep(2)
             wall = time.time() - t0
         if p.returncode != 0:
             err = (p.stderr or p.stdout).strip()
@@ -139,6 +150,10 @@ class Runner:
                     f.write(err)
                 self.log.append({"run": key, "wall_s": round(wall, 2), "status": "infeasible"})
                 return Infeasible(err)
+            if "is not a known key" in err:
+                # e.g. material.softening on a binary without bilinear softening: the effect is not available
+                line = next((l for l in err.splitlines() if "is not a known key" in l), err)
+                raise FeatureMissing(line.split(": ", 2)[-1][:200])
             tail = "\n".join(err.splitlines()[-15:])
             raise SimulationError(f"ldem run {case} failed (exit {p.returncode}):\n{tail}")
         curve = reader(res)
@@ -232,9 +247,29 @@ class SpecimenModel:
         b = (f_t / E) / EPS_REF
         return n.scaled((E / E_REF) * b, b)
 
-    def curve(self, E: float, f_t: float, l_ch: float, shape_grid: dict, seeds=(None,)):
-        """The test at modulus E, tensile strength f_t, brittleness l_ch: scaled from the reference runs."""
-        n = self.normalised(l_ch, shape_grid, seeds)
+    def curve(self, E: float, f_t: float, l_ch: float, shape_grid: dict, seeds=(None,), anchor=None):
+        """The test at modulus E, tensile strength f_t, brittleness l_ch: scaled from the reference runs.
+
+        anchor: with an effect (a non-empty shape_grid), the brittleness l_ch0 of the base fit. The effect then
+        enters as an increment computed there, base(l_ch) + [effect(l_ch0) − base(l_ch0)] (normalised, at equal
+        control), so a candidate's refit of all base parameters needs new runs only along the effect's own
+        grid at l_ch0, not on the product grid. First order in the change of l_ch the refit makes (the effects
+        change the curve's shape, l_ch its scale of brittleness); the report gives the refit's l_ch/l_ch0."""
+        if anchor is not None and shape_grid:
+            # the anchor on its nearest grid node: the effect's runs are then exact runs, not interpolated
+            # across l_ch (coarse-lattice curves have snap-through drops whose position moves with l_ch)
+            anchor = 10 ** (round(math.log10(anchor) / LOG_LCH_STEP) * LOG_LCH_STEP)
+            base = self.normalised(l_ch, {})
+            eff0 = self.normalised(anchor, shape_grid, seeds)
+            base0 = self.normalised(anchor, {})
+            for r in (base, eff0, base0):
+                if isinstance(r, Infeasible):
+                    return r
+            n = SimCurve(base.load + eff0.load - base0.load,
+                         {k: base.channels[k] + eff0.channels[k] - base0.channels[k] for k in base.channels},
+                         np.maximum(base.iterations, eff0.iterations), max(base.unconverged, eff0.unconverged))
+        else:
+            n = self.normalised(l_ch, shape_grid, seeds)
         if isinstance(n, Infeasible):
             return n
         a = E / E_REF

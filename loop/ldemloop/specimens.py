@@ -24,7 +24,7 @@ import numpy as np
 # supports fall on nodes). "test" is for the self-test (its synthetic data are made on the same lattice, so
 # the lattice error cancels), "coarse" and "normal" for measured data. The quasi-static solver costs
 # ~13 ms per secant iteration on a 28 x 8 beam on this machine, so "normal" is for single runs only.
-RESOLUTION_MODULES = {"test": 6, "coarse": 10, "normal": 20}
+RESOLUTION_MODULES = {"test": 4, "coarse": 10, "normal": 20}
 
 
 class UnsupportedError(Exception):
@@ -83,7 +83,7 @@ class BeamGeometry:
         return {"Lc": self.spacing, "modules": list(self.modules), "span_built": self.span,
                 "depth_built": self.modules[1] * self.spacing, "notch_depth_built": self.notch_depth,
                 "cmod_gauge_length": self.gauge_length, "force_scale": self.thickness / self.spacing,
-                "notes": self.notes}
+                "notes": self.notes, "run_control": getattr(self, "run_control", None)}
 
 
 def _fmt(v: float) -> str:

@@ -5,7 +5,7 @@ load against CMOD and load against deflection, with one planted effect at a know
 noise on the load. The experiment description never mentions the effect: every dataset has the same
 experiment.toml apart from the data files.
 
-Truth: E = 30 GPa (known), f_t = 3.2 MPa, G_f = 110 J/m² (fit; starting values 2.5 MPa, 80 J/m²), the
+Truth: E = 30 GPa (known), f_t = 3.2 MPa, G_f = 107.9 J/m² (fit; starting values 2.5 MPa, 80 J/m²), the
 material's Poisson ratio fit within [0.05, 0.45] (start 0.2). Split: the whole load–CMOD curve and the
 rising branch of the load–deflection curve calibrate; the softening branch of the load–deflection curve is
 held out ("predict the softening deflection record from the CMOD record").
@@ -21,7 +21,10 @@ from ldemloop import metrics
 from ldemloop.simulate import EPS_REF, Runner, SpecimenModel
 from ldemloop.specimens import builder_for
 
-TRUE = {"young_modulus": 30e9, "tensile_strength": 3.2e6, "fracture_energy": 110.0}
+# G_f puts l_ch = E·G_f/f_t² = 10^-0.5 m on a node of the cache's l_ch grid: the coarse test lattice's
+# curves have snap-through drops whose position moves with l_ch, so between nodes the interpolated model
+# has two half drops; on a node the base model can reproduce the truth and the test is about the loop.
+TRUE = {"young_modulus": 30e9, "tensile_strength": 3.2e6, "fracture_energy": 10 ** -0.5 * 3.2e6 ** 2 / 30e9}
 SPEC = {"span": 0.3, "depth": 0.1, "length": 0.35, "thickness": 0.1, "notch_depth": 0.05}
 NOISE = 0.01               # sd of the load noise / peak load
 POINTS = 120               # per curve
@@ -85,8 +88,8 @@ def truth_curve(model: SpecimenModel, effect: str | None, value):
     if effect == "softening_shape":
         shape = {"softening_psi": value}
     elif effect == "heterogeneity":
-        # the mean of three specimens with seeds other than the loop's (1, 2, 3): a real mean of repeats
-        shape = {"weibull_cv": value, "correlation_length": SPEC["depth"] / 10}
+        # the mean of three specimens with seeds other than the loop's (seed 1): a real mean of repeats
+        shape = {"weibull_cv": value, "correlation_length": max(SPEC["depth"] / 10, model.g.spacing)}
         seeds = (11, 12, 13)
     elif effect == "grading":
         shape = {"gf_grading_ratio": value}

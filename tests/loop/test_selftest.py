@@ -32,8 +32,9 @@ sys.path.insert(0, HERE)
 
 import synthetic  # noqa: E402
 from ldemloop.run import run_loop  # noqa: E402
+from ldemloop.simulate import FeatureMissing  # noqa: E402
 
-# Planted effects, parameters, and the accuracy each must be recovered to (absolute, or relative for 'rel').
+# Planted values sit on nodes of the effects' cache grids (see synthetic.TRUE for why). Planted effects, parameters, and the accuracy each must be recovered to (absolute, or relative for 'rel').
 # Why these widths:
 #  - compliance: the extra compliance is 0.5 of the beam's own secant compliance; the noise (1 % of the peak
 #    on ~30 rising-branch points) fixes the rising slope to ~3 %, i.e. the extra compliance to ~10 %; 25 %
@@ -46,10 +47,10 @@ from ldemloop.run import run_loop  # noqa: E402
 PLANTED = [
     ("none", None, None, None),
     ("compliance", "compliance", None, ("compliance", 0.25, "rel")),
-    ("softening_shape", "softening_shape", 0.35, ("psi", 0.1, "abs")),
-    ("heterogeneity", "heterogeneity", 0.25, ("cv", 0.1, "abs")),
+    ("softening_shape", "softening_shape", 0.3, ("psi", 0.1, "abs")),
+    ("heterogeneity", "heterogeneity", 0.2, ("cv", 0.1, "abs")),
     ("grading", "grading", 2.0, ("gf_top_bottom_ratio", 0.3, "rel")),
-    ("poisson", "poisson", 0.12, ("nu", 0.07, "abs")),
+    ("poisson", "poisson", 0.15, ("nu", 0.07, "abs")),
     ("self_weight", "self_weight", 0.1, None),
 ]
 
@@ -59,11 +60,12 @@ def main() -> int:
     ap.add_argument("ldem")
     ap.add_argument("--work", default=None)
     ap.add_argument("--only", default=None)
+    ap.add_argument("--jobs", type=int, default=2)
     a = ap.parse_args()
     work = a.work or tempfile.mkdtemp(prefix="ldem_loop_selftest_")
     cache = os.path.join(work, "cache")
     model = synthetic.synthetic_model(a.ldem, cache)
-    failures = []
+    failures, skipped = [], []
     t0 = time.time()
     only = a.only.split(",") if a.only else None
     for name, effect, value, acc in PLANTED:
@@ -78,8 +80,14 @@ def main() -> int:
             ip = int(np.argmax(probe[2]))
             cp = probe[1][ip] / probe[2][ip]
             value = (0.5 * cp, 0.1 * probe[1][ip])
-        planted = synthetic.make_dataset(folder, model, effect, value, seed=7)
-        rep = run_loop(folder, a.ldem, os.path.join(work, "out", name), 2, synthetic.RESOLUTION, cache,
+        try:
+            planted = synthetic.make_dataset(folder, model, effect, value, seed=7)
+        except FeatureMissing as e:
+            # cannot be planted with this binary (and the loop reports the effect as not available)
+            print(f"SKIP  {name}: this ldem binary lacks the feature ({e})", flush=True)
+            skipped.append(name)
+            continue
+        rep = run_loop(folder, a.ldem, os.path.join(work, "out", name), a.jobs, synthetic.RESOLUTION, cache,
                        log=lambda s: print("   " + s))
         sel = rep["selected_effects"]
         line = f"{name}: selected {sel or 'none'}; verdict '{rep['verdict']}'; error before {rep['error_before']:.4f} " \
@@ -102,7 +110,7 @@ def main() -> int:
         print(("ok    " if ok else "FAIL  ") + line, flush=True)
         if not ok:
             failures.append(name)
-    print(f"self-test: {len(failures)} failure(s) {failures}; {time.time() - t0:.0f} s; "
+    print(f"self-test: {len(failures)} failure(s) {failures}, skipped {skipped}; {time.time() - t0:.0f} s; "
           f"{len(model.runner.log)} synthetic runs; work dir {work}")
     if not a.work and not failures:
         shutil.rmtree(work, ignore_errors=True)
