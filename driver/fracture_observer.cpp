@@ -11,12 +11,11 @@
 
 namespace ldem {
 
-nlohmann::json observe_fracture(const Model& model, const Simulation& sim,
+nlohmann::json observe_fracture(const Model& model, const State& st,
+                                const std::vector<double>& damage,
                                 const std::filesystem::path& dir) {
   const Network& net = model.network();
-  const State& st = sim.state();
   const std::size_t nb = net.bars.size();
-  std::vector<double> damage = sim.bar_damage();
   std::vector<std::uint8_t> broken(nb), notch(nb);
   std::vector<double> break_time(st.break_time);
   for (std::size_t b = 0; b < nb; ++b) {

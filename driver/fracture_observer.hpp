@@ -14,7 +14,10 @@ namespace ldem {
 
 // Writes DIR/fracture.csv and the /fracture group of DIR/results.h5 (the writer must be closed),
 // and returns the `fracture` object of summary.json.
-nlohmann::json observe_fracture(const Model& model, const Simulation& sim,
+// `state` and `damage` come from either solver (explicit: times in s; quasi-static: pseudo-times
+// step/steps).
+nlohmann::json observe_fracture(const Model& model, const State& state,
+                                const std::vector<double>& damage,
                                 const std::filesystem::path& dir);
 
 }  // namespace ldem

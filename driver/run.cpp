@@ -18,6 +18,8 @@
 #include "../io/csv_writer.hpp"
 #include "../io/results_writer.hpp"
 #include "fracture_observer.hpp"
+#include "quasi_static_run.hpp"
+#include "run_common.hpp"
 
 namespace ldem {
 namespace {
@@ -71,7 +73,57 @@ std::string python() {
 
 }  // namespace
 
+namespace detail {
+
+nlohmann::json model_summary(const Model& model) {
+  const CaseSpec& spec = model.spec;
+  const Network& net = model.network();
+  nlohmann::json j;
+  j["case"] = spec.name;
+  j["source"] = spec.source;
+  j["ldem_version"] = LDEM_VERSION;
+  j["nodes"] = net.nodes.size();
+  j["bars"] = net.bars.size();
+  j["bars_by_kind"] = {{"edge", model.lattice.bars_by_kind[0]},
+                       {"centre", model.lattice.bars_by_kind[1]},
+                       {"diagonal", model.lattice.bars_by_kind[2]},
+                       {"mirror", model.lattice.mirror_bars}};
+  j["modules"] = model.lattice.modules;
+  j["notched_bars"] = model.lattice.notched_bars;
+  j["mass"] = model.total_mass();
+  return j;
+}
+
+nlohmann::json energy_summary(const EnergyLedger& e, double max_relative_balance_error) {
+  return {{"time", e.time},
+          {"external_work", e.external_work},
+          {"kinetic", e.kinetic},
+          {"elastic", e.elastic},
+          {"damping", e.damping},
+          {"fracture", e.fracture},
+          {"fracture_law", e.fracture_law},
+          {"balance_error", e.balance_error()},
+          {"max_relative_balance_error", max_relative_balance_error}};
+}
+
+void write_json_atomically(const std::filesystem::path& file, const nlohmann::json& j) {
+  const auto tmp = std::filesystem::path(file.string() + ".tmp");
+  std::ofstream(tmp) << j.dump(2) << "\n";
+  std::filesystem::rename(tmp, file);
+}
+
+void draw_pictures(const std::filesystem::path& dir) {
+  const std::string script = std::string(LDEM_SOURCE_DIR) + "/post/plot_run.py";
+  const std::string cmd = python() + " '" + script + "' '" + dir.string() + "' --quiet";
+  if (std::system(cmd.c_str()) != 0) {
+    std::fprintf(stderr, "ldem: warning: the pictures could not be drawn (%s)\n", cmd.c_str());
+  }
+}
+
+}  // namespace detail
+
 std::string describe_case(const CaseSpec& spec, int threads) {
+  if (spec.method == SolverMethod::quasi_static) return describe_quasi_static_case(spec);
   const Model model = build_model(spec);
   const auto sim = make_simulation(model, threads);
   const Network& net = model.network();
@@ -103,6 +155,7 @@ std::string describe_case(const CaseSpec& spec, int threads) {
 }
 
 RunStatus run_case(const CaseSpec& spec, const RunOptions& opt) {
+  if (spec.method == SolverMethod::quasi_static) return run_quasi_static(spec, opt);
   const Clock::time_point wall0 = Clock::now();
   const Model model = build_model(spec);
   auto sim = make_simulation(model, opt.threads);
@@ -167,18 +220,9 @@ RunStatus run_case(const CaseSpec& spec, const RunOptions& opt) {
   nlohmann::json summary;
   double max_rel_error = 0.0;
   auto write_summary = [&](const std::string& status, const EnergyLedger& e, double wall) {
+    summary.update(detail::model_summary(model));
     summary["status"] = status;
-    summary["case"] = spec.name;
-    summary["source"] = spec.source;
-    summary["ldem_version"] = LDEM_VERSION;
-    summary["nodes"] = net.nodes.size();
-    summary["bars"] = net.bars.size();
-    summary["bars_by_kind"] = {{"edge", model.lattice.bars_by_kind[0]},
-                               {"centre", model.lattice.bars_by_kind[1]},
-                               {"diagonal", model.lattice.bars_by_kind[2]},
-                               {"mirror", model.lattice.mirror_bars}};
-    summary["modules"] = model.lattice.modules;
-    summary["mass"] = model.total_mass();
+    summary["solver"] = "explicit";
     summary["steps"] = sim->state().step;
     summary["time"] = sim->state().time;
     summary["dt"] = sim->dt();
@@ -186,20 +230,9 @@ RunStatus run_case(const CaseSpec& spec, const RunOptions& opt) {
     summary["threads"] = opt.threads;
     summary["wall_seconds"] = wall;
     summary["broken_bars"] = sim->broken_bar_count();
-    summary["notched_bars"] = model.lattice.notched_bars;
     summary["overrides"] = opt.overrides;
-    summary["energy"] = {{"time", e.time},
-                         {"external_work", e.external_work},
-                         {"kinetic", e.kinetic},
-                         {"elastic", e.elastic},
-                         {"damping", e.damping},
-                         {"fracture", e.fracture},
-                         {"fracture_law", e.fracture_law},
-                         {"balance_error", e.balance_error()},
-                         {"max_relative_balance_error", max_rel_error}};
-    const auto tmp = dir / "summary.json.tmp";
-    std::ofstream(tmp) << summary.dump(2) << "\n";
-    std::filesystem::rename(tmp, dir / "summary.json");
+    summary["energy"] = detail::energy_summary(e, max_rel_error);
+    detail::write_json_atomically(dir / "summary.json", summary);
   };
 
   auto record = [&](const Simulation& s) {
@@ -320,7 +353,7 @@ RunStatus run_case(const CaseSpec& spec, const RunOptions& opt) {
   reaction_csv.close();
   if (status != RunStatus::blowup) {
     try {
-      summary["fracture"] = observe_fracture(model, *sim, dir);
+      summary["fracture"] = observe_fracture(model, sim->state(), sim->bar_damage(), dir);
     } catch (const std::exception& e) {
       // The run's results stand; only the post-processing failed.
       summary["fracture"] = {{"error", e.what()}};
@@ -336,13 +369,7 @@ RunStatus run_case(const CaseSpec& spec, const RunOptions& opt) {
                  blowup.c_str(), dir.string().c_str());
     return status;
   }
-  if (opt.plots && spec.output.plots) {
-    const std::string script = std::string(LDEM_SOURCE_DIR) + "/post/plot_run.py";
-    const std::string cmd = python() + " '" + script + "' '" + dir.string() + "' --quiet";
-    if (std::system(cmd.c_str()) != 0) {
-      std::fprintf(stderr, "ldem: warning: the pictures could not be drawn (%s)\n", cmd.c_str());
-    }
-  }
+  if (opt.plots && spec.output.plots) detail::draw_pictures(dir);
   std::printf(
       "%s: %s in %.1f s, %lld steps of %.4g s, %zu broken bars, max |balance error| %.3g%% of max "
       "external work\n",

@@ -35,8 +35,8 @@ using Names = std::vector<std::string_view>;
 
 const Names kComponents{"x", "y", "z"};
 const Names kFaces{"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"};
-const Names kTopLevel{"case",   "lattice",  "material", "node_sets",
-                      "solver", "boundary", "force",    "output"};
+const Names kTopLevel{"case",         "lattice",  "material", "node_sets", "solver",
+                      "quasi_static", "boundary", "force",    "output"};
 
 // ---------------------------------------------------------------------------------------------
 // Text helpers
@@ -895,11 +895,59 @@ void read_node_sets(const TableReader& top, CaseSpec& spec) {
   }
 }
 
+void read_quasi_static(const TableReader& top, CaseSpec& spec) {
+  const TableReader t = top.required_table(
+      "quasi_static",
+      "a [quasi_static] table (steps, control_nodes, control_component, final_control): "
+      "method = \"quasi_static\" needs it");
+  t.allow({"steps", "control_nodes", "control_reference", "control_component", "final_control",
+           "max_iterations", "tolerance"});
+  QuasiStaticSpec& q = spec.quasi_static;
+  if (const auto n = t.optional_integer("steps")) {
+    q.steps = to_int_in(t, "steps", *n, 1, "the number of control steps");
+  }
+  q.control_nodes = set_name(t, "control_nodes",
+                             "the node set whose mean displacement is controlled, e.g. "
+                             "control_nodes = \"mouth_right\"");
+  if (t.has("control_reference")) q.control_reference = set_name(t, "control_reference", "");
+  q.control_component = t.choice("control_component", kComponents, "component",
+                                 "the controlled displacement component: \"x\", \"y\" or \"z\"");
+  q.final_control = t.number("final_control", "the control value at the last step [m]");
+  t.check(q.final_control != 0.0, "final_control",
+          "is out of range: the control must move (a nonzero length [m], either sign)");
+  if (const auto n = t.optional_integer("max_iterations")) {
+    q.max_iterations = to_int_in(t, "max_iterations", *n, 1, "the secant iterations per step");
+  }
+  q.tolerance = t.number_or("tolerance", q.tolerance);
+  t.check(q.tolerance > 0.0 && q.tolerance < 1.0, "tolerance",
+          "is out of range: the relative out-of-balance force at convergence must lie in (0, 1)");
+}
+
 void read_solver(const TableReader& top, CaseSpec& spec) {
-  const TableReader t =
-      top.required_table("solver", "a [solver] table with end_time = simulated time [s]");
-  t.allow({"end_time", "damping", "time_step", "safety", "tracking_interval"});
+  const TableReader t = top.required_table(
+      "solver",
+      "a [solver] table with end_time = simulated time [s] (or method = \"quasi_static\")");
+  t.allow({"method", "end_time", "damping", "time_step", "safety", "tracking_interval"});
   SolverSettings& s = spec.solver;
+  s.fixed_component = {false, false, spec.lattice.plane_strain};
+  if (t.has("method")) {
+    const Names methods{"explicit", "quasi_static"};
+    spec.method = t.choice("method", methods, "solver method", "") == 0
+                      ? SolverMethod::explicit_dynamics
+                      : SolverMethod::quasi_static;
+  }
+  if (spec.method == SolverMethod::quasi_static) {
+    for (const char* key : {"end_time", "damping", "time_step", "safety", "tracking_interval"}) {
+      t.check(!t.has(key), key,
+              "belongs to the explicit solver: with method = \"quasi_static\" the loading is set "
+              "in [quasi_static] (steps, control_nodes, final_control)");
+    }
+    read_quasi_static(top, spec);
+    return;
+  }
+  t.check(!top.has("quasi_static"), "method",
+          "is \"explicit\" (the default) but the case has a [quasi_static] table: write method = "
+          "\"quasi_static\" to use it");
   s.end_time = t.number("end_time", "the simulated time span [s]");
   require_positive(t, "end_time", s.end_time, "the end time [s]");
   s.damping = t.number_or("damping", 0.0);
@@ -912,7 +960,6 @@ void read_solver(const TableReader& top, CaseSpec& spec) {
   if (const auto n = t.optional_integer("tracking_interval")) {
     s.tracking_interval = to_int_in(t, "tracking_interval", *n, 1, "the tracking interval [steps]");
   }
-  s.fixed_component = {false, false, spec.lattice.plane_strain};
 }
 
 void read_boundaries(const TableReader& top, CaseSpec& spec) {

@@ -33,6 +33,19 @@ struct ForceSpec {
   double ramp_time = 0.0;
 };
 
+// The quasi-static route (solver.method = "quasi_static"): solver/quasi_static.hpp.
+struct QuasiStaticSpec {
+  int steps = 100;
+  std::string control_nodes;      // node set whose mean displacement component is controlled
+  std::string control_reference;  // optional second set: control = mean u(C) − mean u(R)
+  int control_component = 0;
+  double final_control = 0.0;  // [m], ≠ 0
+  int max_iterations = 100;
+  double tolerance = 1e-4;
+};
+
+enum class SolverMethod { explicit_dynamics, quasi_static };
+
 struct OutputSpec {
   double snapshot_interval = 0.0;         // [s] between snapshots in results.h5 (0: 20 per run)
   double energy_interval = 0.0;           // [s] between ledger rows (0: 200 per run)
@@ -48,7 +61,9 @@ struct CaseSpec {
   LatticeSpec lattice;
   MaterialSpec material;
   std::vector<NodeSetSpec> node_sets;  // user-defined named sets
+  SolverMethod method = SolverMethod::explicit_dynamics;
   SolverSettings solver;
+  QuasiStaticSpec quasi_static;  // used when method == quasi_static
   std::vector<MotionSpec> motions;
   std::vector<ForceSpec> forces;
   std::vector<std::string> probes;  // node-set names whose mean displacement is recorded

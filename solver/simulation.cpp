@@ -95,6 +95,9 @@ Simulation::Simulation(const Network& net, SolverSettings settings,
   state_.slab_work.assign(net.bars.slab_count() + 1, 0.0);  // + the mirror bars
   for (std::size_t b = 0; b < nb; ++b) {
     if (net.bars.law(b).broken(state_.max_strain[b])) state_.break_time[b] = 0.0;
+    // A notch's bars start broken: their G_f·A_f was never spent in this run.
+    initial_law_dissipation_ +=
+        net.bars.law(b).dissipated_energy(state_.max_strain[b], net.bars.rest_length[b]);
   }
   std::size_t dofs = 0;
   for (const auto& m : motions_) dofs += m.nodes.size();
@@ -455,7 +458,7 @@ bool Simulation::advance(bool record, bool commit) {
     ledger_.fracture = bar_work - stored;
     double law_dissipation = 0.0;
     for (double d : slab_dissipated_) law_dissipation += d;
-    ledger_.fracture_law = law_dissipation;
+    ledger_.fracture_law = law_dissipation - initial_law_dissipation_;
     ledger_.damping = integ.damping;
     ledger_.max_external_work = integ.max_external_work;
   }

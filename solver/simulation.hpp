@@ -99,6 +99,7 @@ class Simulation {
   std::vector<int> block_bad_;
   std::vector<double> boundary_force_now_;
   EnergyLedger ledger_;
+  double initial_law_dissipation_ = 0.0;  // Σ dissipated_energy of the bars that start broken
   Reading reading_;
   std::string blowup_;
 };

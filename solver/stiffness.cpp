@@ -1,6 +1,7 @@
 #include "solver/stiffness.hpp"
 
-#include <Eigen/CholmodSupport>
+#include "solver/cholmod_llt.hpp"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -10,16 +11,6 @@ namespace ldem {
 namespace {
 
 using SpMat = Eigen::SparseMatrix<double>;
-
-// CHOLMOD's supernodal LLᵀ with access to its pivot-ratio estimate (cholmod_rcond), which Eigen's
-// wrapper keeps behind a protected member.
-class CheckedLLT : public Eigen::CholmodSupernodalLLT<SpMat, Eigen::Lower> {
- public:
-  CheckedLLT() { cholmod().print = 0; }  // failures are reported by exception, not on stderr
-  [[nodiscard]] double pivot_ratio() {
-    return m_cholmodFactor == nullptr ? 0.0 : cholmod_rcond(m_cholmodFactor, &cholmod());
-  }
-};
 
 }  // namespace
 

@@ -1,0 +1,211 @@
+#include "quasi_static_run.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "../io/csv_writer.hpp"
+#include "../io/results_writer.hpp"
+#include "../solver/quasi_static.hpp"
+#include "fracture_observer.hpp"
+#include "run_common.hpp"
+
+namespace ldem {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::unique_ptr<QuasiStaticSolver> make_solver(const Model& model) {
+  const CaseSpec& spec = model.spec;
+  const QuasiStaticSpec& q = spec.quasi_static;
+  auto lookup = [&](const std::string& name, const char* key) {
+    auto it = model.node_sets.find(name);
+    if (it == model.node_sets.end() || it->second.empty()) {
+      std::string known;
+      for (const auto& [n, _] : model.node_sets) known += (known.empty() ? "" : ", ") + n;
+      throw CaseError(
+          fmt::format("{}: quasi_static.{} = \"{}\" is not a node set of this model "
+                      "with nodes (known: {})",
+                      spec.source, key, name, known));
+    }
+    return it->second;
+  };
+  QuasiStaticSettings s;
+  s.steps = q.steps;
+  s.max_iterations = q.max_iterations;
+  s.tolerance = q.tolerance;
+  s.control_nodes = lookup(q.control_nodes, "control_nodes");
+  if (!q.control_reference.empty()) {
+    s.control_reference = lookup(q.control_reference, "control_reference");
+  }
+  s.control_component = q.control_component;
+  s.final_control = q.final_control;
+  s.fixed_component = spec.solver.fixed_component;
+  try {
+    return std::make_unique<QuasiStaticSolver>(model.network(), s, model.motions, model.forces,
+                                               model.probes);
+  } catch (const std::exception& e) {
+    throw CaseError(fmt::format("{}: {}", spec.source, e.what()));
+  }
+}
+
+}  // namespace
+
+std::string describe_quasi_static_case(const CaseSpec& spec) {
+  const Model model = build_model(spec);
+  const auto solver = make_solver(model);
+  const Network& net = model.network();
+  const QuasiStaticSpec& q = spec.quasi_static;
+  std::string out;
+  out += fmt::format("case            {} ({})\n", spec.name, spec.source);
+  out += fmt::format("modules         {} x {} x {} ({} kept), Lc = {:g} m\n",
+                     spec.lattice.modules[0], spec.lattice.modules[1], spec.lattice.modules[2],
+                     model.lattice.modules, spec.lattice.spacing);
+  out += fmt::format("nodes           {}\n", net.nodes.size());
+  out += fmt::format("bars            {} ({} start broken)\n", net.bars.size(),
+                     model.lattice.notched_bars);
+  out += fmt::format("mass            {:.6g} kg\n", model.total_mass());
+  out += fmt::format("solver          quasi-static secant iteration, {} free DOFs\n",
+                     solver->free_dofs());
+  out += fmt::format("control         {}{} along {}: 0 to {:g} m in {} steps\n", q.control_nodes,
+                     q.control_reference.empty() ? "" : " - " + q.control_reference,
+                     "xyz"[q.control_component], q.final_control, q.steps);
+  out += fmt::format("boundary        {} prescribed motion(s), {} applied force(s), {} probe(s)\n",
+                     model.motions.size(), model.forces.size(), model.probes.size());
+  return out;
+}
+
+RunStatus run_quasi_static(const CaseSpec& spec, const RunOptions& opt) {
+  const Clock::time_point wall0 = Clock::now();
+  if (opt.restart) {
+    throw CaseError(fmt::format(
+        "{}: --restart: quasi-static runs keep no checkpoint (they take seconds): run again",
+        spec.source));
+  }
+  const Model model = build_model(spec);
+  auto solver = make_solver(model);
+  const Network& net = model.network();
+  const std::filesystem::path dir = opt.out_dir;
+  std::filesystem::create_directories(dir);
+  std::filesystem::remove(dir / "checkpoint.h5");
+  std::ofstream(dir / "case.toml") << opt.case_text;
+
+  RunMetadata meta;
+  meta.case_name = spec.name;
+  meta.spacing = net.spacing;
+  meta.time_step = 1.0 / spec.quasi_static.steps;  // pseudo-time per step
+  meta.critical_time_step = 0.0;
+  for (const auto& m : model.motions) meta.motion_names.push_back(m.name);
+  for (const auto& p : model.probes) meta.probe_names.push_back(p.name);
+  ResultsWriter writer(dir, net, meta);
+
+  // reactions.csv: the step's control record, then the columns of an explicit run's reactions
+  // (without its time column).
+  std::vector<std::string> cols{"step", "load_factor", "control", "iterations", "residual"};
+  {
+    const auto rc = reaction_columns(meta.motion_names, meta.probe_names);
+    cols.insert(cols.end(), rc.begin() + 1, rc.end());
+  }
+  CsvSeries reaction_csv = CsvSeries::create(dir / "reactions.csv", cols);
+  CsvSeries energy_csv = CsvSeries::create(dir / "energy.csv", energy_columns());
+  double max_rel_error = 0.0;
+  int unconverged = 0, max_iterations = 0;
+  long total_iterations = 0;
+  double worst_residual = 0.0, peak_reaction = 0.0;
+  auto record = [&](const QuasiStaticStep& rec) {
+    const EnergyLedger& e = solver->ledger();
+    // The quasi-static ledger closes by construction (fracture = W − U); its check is
+    // fracture against the law's dissipation, reported in the summary.
+    writer.write_energy(e);
+    energy_csv.append(energy_row(e));
+    writer.write_reading(solver->reading());
+    std::vector<double> row{static_cast<double>(rec.step), rec.load_factor, rec.control,
+                            static_cast<double>(rec.iterations), rec.residual};
+    const auto rr = reaction_row(solver->reading(), model.motions.size(), model.probes.size());
+    row.insert(row.end(), rr.begin() + 1, rr.end());
+    reaction_csv.append(row);
+  };
+  const int steps = spec.quasi_static.steps;
+  const int every_snapshot = std::max(1, steps / 20);
+  record(QuasiStaticStep{});
+  writer.write_snapshot(solver->state(), net, solver->bar_damage());
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  Clock::time_point last_progress = Clock::now();
+  while (!solver->finished()) {
+    const QuasiStaticStep rec = solver->advance();
+    if (!rec.converged) ++unconverged;
+    max_iterations = std::max(max_iterations, rec.iterations);
+    total_iterations += rec.iterations;
+    worst_residual = std::max(worst_residual, rec.residual);
+    for (double r : solver->reading().reaction)
+      peak_reaction = std::max(peak_reaction, std::abs(r));
+    record(rec);
+    if (rec.step % every_snapshot == 0 || rec.step == steps) {
+      writer.write_snapshot(solver->state(), net, solver->bar_damage());
+    }
+    if (opt.progress && seconds_since(last_progress) >= 2.0) {
+      last_progress = Clock::now();
+      std::fprintf(stderr, "%s[ldem] step %d/%d  control %.4g m  load factor %.4g  broken %zu%s",
+                   tty ? "\r" : "", rec.step, steps, rec.control, rec.load_factor,
+                   solver->broken_bar_count(), tty ? "   " : "\n");
+      std::fflush(stderr);
+    }
+  }
+  if (opt.progress && tty) std::fprintf(stderr, "\n");
+  writer.write_final_state(solver->state());
+  writer.write_xdmf();
+  writer.close();
+  energy_csv.close();
+  reaction_csv.close();
+
+  const EnergyLedger& e = solver->ledger();
+  // The check of a quasi-static ledger: W − U (fracture) against Σ law dissipation.
+  max_rel_error =
+      e.max_external_work > 0.0 ? std::abs(e.fracture - e.fracture_law) / e.max_external_work : 0.0;
+  nlohmann::json summary = detail::model_summary(model);
+  summary["status"] = "completed";
+  summary["solver"] = "quasi_static";
+  summary["steps"] = steps;
+  summary["time"] = solver->state().time;
+  summary["time_note"] = "quasi-static: time is the pseudo-time control/final_control";
+  summary["wall_seconds"] = seconds_since(wall0);
+  summary["broken_bars"] = solver->broken_bar_count();
+  summary["overrides"] = opt.overrides;
+  summary["quasi_static"] = {{"steps", steps},
+                             {"free_dofs", solver->free_dofs()},
+                             {"unconverged_steps", unconverged},
+                             {"max_iterations_in_a_step", max_iterations},
+                             {"total_iterations", total_iterations},
+                             {"worst_residual", worst_residual},
+                             {"tolerance", spec.quasi_static.tolerance},
+                             {"peak_reaction", peak_reaction}};
+  summary["energy"] = detail::energy_summary(e, max_rel_error);
+  summary["energy"]["note"] =
+      "quasi-static: fracture = W - U; max_relative_balance_error = |fracture - fracture_law| / "
+      "max W (trapezoidal work against the law's dissipation)";
+  try {
+    summary["fracture"] = observe_fracture(model, solver->state(), solver->bar_damage(), dir);
+  } catch (const std::exception& ex) {
+    summary["fracture"] = {{"error", ex.what()}};
+    std::fprintf(stderr, "ldem: warning: fracture post-processing failed: %s\n", ex.what());
+  }
+  detail::write_json_atomically(dir / "summary.json", summary);
+  if (opt.plots && spec.output.plots) detail::draw_pictures(dir);
+  std::printf(
+      "%s: completed in %.1f s, %d quasi-static steps (%ld secant iterations, %d unconverged), "
+      "%zu broken bars, fracture W-U vs law %.3g%% of max external work\n",
+      spec.name.c_str(), seconds_since(wall0), steps, total_iterations, unconverged,
+      solver->broken_bar_count(), 100.0 * max_rel_error);
+  std::printf("results: %s/{results.h5, results.xdmf, energy.csv, reactions.csv, summary.json}\n",
+              dir.string().c_str());
+  return RunStatus::completed;
+}
+
+}  // namespace ldem

@@ -1,0 +1,668 @@
+#include "solver/quasi_static.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include <cholmod.h>
+
+#include "solver/cholmod_llt.hpp"
+#include "solver/stiffness.hpp"
+
+namespace ldem {
+
+using SpMat = Eigen::SparseMatrix<double>;
+
+struct QuasiStaticSolver::Impl {
+  std::size_t nodes = 0, dofs = 0, bars = 0;
+  std::size_t first_mirror = 0;
+  std::vector<int> free_index;    // DOF → position among the free DOFs, −1 if prescribed
+  std::vector<double> pattern_u;  // p_d on prescribed DOFs (0 on free ones)
+  std::vector<double> pattern_f;  // applied force pattern per DOF
+  std::vector<char> loaded;       // DOFs whose external force or motion can do work
+  // Per bar: reference unit vector, EA/L0, the DOFs of its ends (mirror bars: one DOF, sign).
+  std::vector<double> nx, ny, nz, k0;
+  std::vector<double> mirror_sign;
+  // Numeric assembly of the lower triangle of K_FF: for bar b the entries
+  // [entry_begin[b], entry_begin[b+1]) add k0_b·s_b·coef to values[slot].
+  std::vector<std::size_t> entry_begin;
+  std::vector<int> slot;
+  std::vector<double> coef;
+  // −K_FP·p into the right-hand side: rhs[row] −= k0_b·s_b·value.
+  std::vector<std::size_t> rhs_begin;
+  std::vector<int> rhs_row;
+  std::vector<double> rhs_value;
+  SpMat kff;
+  // CHOLMOD's simplicial LDLᵀ of K_FF, refactorised at the start of every increment and then
+  // modified by rank-k updates/downdates (cholmod_updown) for the few bars whose secant changes in
+  // an iteration: one secant iteration then costs a fraction of a factorisation (on cases/06 a
+  // refactorisation is ~10 ms, an iteration's updates well under 1 ms).
+  cholmod_common cc;
+  cholmod_factor* factor_L = nullptr;
+  std::vector<int> inverse_perm;  // free DOF → row of the permuted factor
+  CheckedLLT check;
+  std::vector<std::size_t> changed;  // scratch: bars whose secant ratio changed
+  std::vector<double> old_factor;
+  // Iteration state.
+  std::vector<double> factor;  // secant ratio of each bar in the current solve
+  std::vector<double> trial_history;
+  std::vector<double> strain;
+  Eigen::VectorXd u1, rhs;
+  std::vector<double> u, fint;  // all DOFs
+  double lambda = 0.0;
+  // Committed state for the work integral.
+  std::vector<double> u_prev, g_prev;
+  double control_prev = 0.0;
+};
+
+namespace {
+
+int dof_of(std::uint32_t node, int component) {
+  return 3 * static_cast<int>(node) + component;
+}
+
+// CHOLMOD view of the lower triangle stored in an Eigen column-major compressed matrix.
+cholmod_sparse view(SpMat& k) {
+  cholmod_sparse a{};
+  a.nrow = static_cast<std::size_t>(k.rows());
+  a.ncol = static_cast<std::size_t>(k.cols());
+  a.nzmax = static_cast<std::size_t>(k.nonZeros());
+  a.p = k.outerIndexPtr();
+  a.i = k.innerIndexPtr();
+  a.x = k.valuePtr();
+  a.stype = -1;  // symmetric, lower triangle stored
+  a.itype = CHOLMOD_INT;
+  a.xtype = CHOLMOD_REAL;
+  a.dtype = CHOLMOD_DOUBLE;
+  a.sorted = 1;
+  a.packed = 1;
+  return a;
+}
+
+}  // namespace
+
+QuasiStaticSolver::QuasiStaticSolver(const Network& net, QuasiStaticSettings settings,
+                                     std::vector<PrescribedMotion> motions,
+                                     std::vector<AppliedForce> forces, std::vector<Probe> probes)
+    : net_(net),
+      settings_(std::move(settings)),
+      motions_(std::move(motions)),
+      forces_(std::move(forces)),
+      probes_(std::move(probes)),
+      impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  const Bars& bars = net.bars;
+  const Nodes& X = net.nodes;
+  m.nodes = X.size();
+  m.dofs = 3 * m.nodes;
+  m.bars = bars.size();
+  m.first_mirror = net.first_mirror_bar();
+  if (settings_.steps < 1) throw std::invalid_argument("quasi_static.steps must be >= 1");
+  if (!(settings_.final_control != 0.0) || !std::isfinite(settings_.final_control)) {
+    throw std::invalid_argument("quasi_static.final_control must be a nonzero finite length");
+  }
+  if (settings_.control_nodes.empty()) {
+    throw std::invalid_argument("quasi_static.control_nodes selects no node");
+  }
+
+  // Prescribed DOFs and the loading pattern.
+  std::vector<char> prescribed(m.dofs, 0);
+  m.pattern_u.assign(m.dofs, 0.0);
+  m.pattern_f.assign(m.dofs, 0.0);
+  m.loaded.assign(m.dofs, 0);
+  for (int c = 0; c < 3; ++c) {
+    if (!settings_.fixed_component[c]) continue;
+    for (std::size_t i = 0; i < m.nodes; ++i) prescribed[3 * i + c] = 1;
+  }
+  bool any_pattern = false;
+  for (const PrescribedMotion& pm : motions_) {
+    if (pm.nodes.empty()) {
+      throw std::invalid_argument("boundary " + pm.name + " selects no node");
+    }
+    if (pm.kind == PrescribedMotion::Kind::velocity && pm.value != 0.0) {
+      throw std::invalid_argument(
+          "boundary " + pm.name +
+          " prescribes a velocity: the quasi-static solver scales displacements, write "
+          "displacement = u [m] (its value sets the loading pattern)");
+    }
+    const double p = pm.kind == PrescribedMotion::Kind::displacement ? pm.value : 0.0;
+    for (std::uint32_t n : pm.nodes) {
+      const int d = dof_of(n, pm.component);
+      if (prescribed[d] && m.pattern_u[d] != p) {
+        throw std::invalid_argument("boundary " + pm.name + " prescribes node " +
+                                    std::to_string(n) +
+                                    " a displacement another boundary already prescribes");
+      }
+      prescribed[d] = 1;
+      m.pattern_u[d] = p;
+      m.loaded[d] = 1;
+      any_pattern = any_pattern || p != 0.0;
+    }
+  }
+  for (const AppliedForce& af : forces_) {
+    if (af.nodes.empty()) throw std::invalid_argument("force " + af.name + " selects no node");
+    const double share = af.total / static_cast<double>(af.nodes.size());
+    for (std::uint32_t n : af.nodes) {
+      m.pattern_f[dof_of(n, af.component)] += share;
+      m.loaded[dof_of(n, af.component)] = 1;
+    }
+    any_pattern = any_pattern || af.total != 0.0;
+  }
+  if (!any_pattern) {
+    throw std::invalid_argument(
+        "the quasi-static loading pattern is empty: give a boundary a nonzero displacement or a "
+        "force a nonzero total");
+  }
+  m.free_index.assign(m.dofs, -1);
+  int free_count = 0;
+  for (std::size_t d = 0; d < m.dofs; ++d) {
+    if (!prescribed[d]) m.free_index[d] = free_count++;
+  }
+  for (std::uint32_t n : settings_.control_nodes) {
+    if (prescribed[dof_of(n, settings_.control_component)] &&
+        m.pattern_u[dof_of(n, settings_.control_component)] == 0.0) {
+      // A fixed control DOF is allowed only in the reference set.
+      throw std::invalid_argument("quasi_static.control_nodes includes node " + std::to_string(n) +
+                                  " whose controlled component is fixed");
+    }
+  }
+
+  // Bar geometry on the reference configuration.
+  m.nx.resize(m.bars);
+  m.ny.resize(m.bars);
+  m.nz.resize(m.bars);
+  m.k0.resize(m.bars);
+  m.mirror_sign.assign(m.bars, 0.0);
+  for (std::size_t b = 0; b < m.bars; ++b) {
+    m.k0[b] = bars.stiffness[b] * bars.inverse_rest_length[b];
+    const std::uint32_t a = bars.node_a[b], c = bars.node_b[b];
+    if (b >= m.first_mirror && bars.kind[b] == BarKind::mirror) {
+      const int axis = net.mirror_axis[b - m.first_mirror];
+      const double pos = axis == 0 ? X.x[a] : axis == 1 ? X.y[a] : X.z[a];
+      m.mirror_sign[b] = pos >= net.mirror_plane[b - m.first_mirror] ? 1.0 : -1.0;
+      continue;
+    }
+    const double dx = X.x[c] - X.x[a], dy = X.y[c] - X.y[a], dz = X.z[c] - X.z[a];
+    const double len = std::sqrt(dx * dx + dy * dy + dz * dz);
+    m.nx[b] = dx / len;
+    m.ny[b] = dy / len;
+    m.nz[b] = dz / len;
+  }
+
+  // Sparsity pattern of the lower triangle of K_FF.
+  auto bar_dofs = [&](std::size_t b, int(&d)[6], double(&n)[3], int& count) {
+    const std::uint32_t a = bars.node_a[b], c = bars.node_b[b];
+    if (m.mirror_sign[b] != 0.0) {
+      d[0] = dof_of(a, net.mirror_axis[b - m.first_mirror]);
+      count = 1;
+      return;
+    }
+    n[0] = m.nx[b];
+    n[1] = m.ny[b];
+    n[2] = m.nz[b];
+    for (int k = 0; k < 3; ++k) {
+      d[k] = dof_of(a, k);
+      d[3 + k] = dof_of(c, k);
+    }
+    count = 6;
+  };
+  // K_bar[i][j] = k·σ_i σ_j n_{i%3} n_{j%3} with σ = +1 for node A's DOFs, −1 for B's.
+  auto entry = [&](int count, const double(&n)[3], int i, int j) {
+    if (count == 1) return 1.0;
+    const double si = i < 3 ? 1.0 : -1.0, sj = j < 3 ? 1.0 : -1.0;
+    return si * sj * n[i % 3] * n[j % 3];
+  };
+  std::vector<Eigen::Triplet<double>> triplets;
+  triplets.reserve(21 * m.bars + m.dofs);
+  for (std::size_t d = 0; d < m.dofs; ++d) {
+    if (m.free_index[d] >= 0) triplets.emplace_back(m.free_index[d], m.free_index[d], 0.0);
+  }
+  for (std::size_t b = 0; b < m.bars; ++b) {
+    int d[6];
+    double n[3] = {0, 0, 0};
+    int count = 0;
+    bar_dofs(b, d, n, count);
+    for (int i = 0; i < count; ++i) {
+      const int fi = m.free_index[d[i]];
+      if (fi < 0) continue;
+      for (int j = 0; j < count; ++j) {
+        const int fj = m.free_index[d[j]];
+        if (fj >= 0 && fi >= fj) triplets.emplace_back(fi, fj, 1.0);
+      }
+    }
+  }
+  m.kff.resize(free_count, free_count);
+  m.kff.setFromTriplets(triplets.begin(), triplets.end());
+  m.kff.makeCompressed();
+  triplets.clear();
+  triplets.shrink_to_fit();
+  const int* outer = m.kff.outerIndexPtr();
+  const int* inner = m.kff.innerIndexPtr();
+  auto slot_of = [&](int row, int col) {
+    const int* first = inner + outer[col];
+    const int* last = inner + outer[col + 1];
+    const int* it = std::lower_bound(first, last, row);
+    return static_cast<int>(it - inner);
+  };
+  m.entry_begin.assign(m.bars + 1, 0);
+  m.rhs_begin.assign(m.bars + 1, 0);
+  for (std::size_t b = 0; b < m.bars; ++b) {
+    int d[6];
+    double n[3] = {0, 0, 0};
+    int count = 0;
+    bar_dofs(b, d, n, count);
+    for (int i = 0; i < count; ++i) {
+      const int fi = m.free_index[d[i]];
+      if (fi < 0) continue;
+      for (int j = 0; j < count; ++j) {
+        const int fj = m.free_index[d[j]];
+        const double e = entry(count, n, i, j);
+        if (fj >= 0) {
+          if (fi >= fj && e != 0.0) {
+            m.slot.push_back(slot_of(fi, fj));
+            m.coef.push_back(e);
+          }
+        } else if (m.pattern_u[d[j]] != 0.0 && e != 0.0) {
+          m.rhs_row.push_back(fi);
+          m.rhs_value.push_back(e * m.pattern_u[d[j]]);
+        }
+      }
+    }
+    m.entry_begin[b + 1] = m.slot.size();
+    m.rhs_begin[b + 1] = m.rhs_row.size();
+  }
+
+  // Start: intact (or notched) bars, zero displacement.
+  state_.x = X.x;
+  state_.y = X.y;
+  state_.z = X.z;
+  state_.vx.assign(m.nodes, 0.0);
+  state_.vy.assign(m.nodes, 0.0);
+  state_.vz.assign(m.nodes, 0.0);
+  state_.max_strain = net.initial_max_strain;
+  state_.max_strain.resize(m.bars, 0.0);
+  state_.bar_force.assign(m.bars, 0.0);
+  state_.bar_length = bars.rest_length;
+  state_.slab_work.assign(bars.slab_count() + 1, 0.0);
+  state_.break_time.assign(m.bars, -1.0);
+  for (std::size_t b = 0; b < m.bars; ++b) {
+    if (bars.law(b).broken(state_.max_strain[b])) state_.break_time[b] = 0.0;
+  }
+  m.factor.resize(m.bars);
+  for (std::size_t b = 0; b < m.bars; ++b) {
+    m.factor[b] = std::max(bars.law(b).integrity(state_.max_strain[b]), kResidualStiffness);
+  }
+  m.trial_history = state_.max_strain;
+  m.strain.assign(m.bars, 0.0);
+  m.u.assign(m.dofs, 0.0);
+  m.fint.assign(m.dofs, 0.0);
+  m.u_prev.assign(m.dofs, 0.0);
+  m.g_prev.assign(m.dofs, 0.0);
+  m.u1.resize(free_count);
+  m.rhs.resize(free_count);
+
+  // Analyse once; check the intact structure for rigid-body modes.
+  {
+    double* v = m.kff.valuePtr();
+    std::fill(v, v + m.kff.nonZeros(), 0.0);
+    for (std::size_t b = 0; b < m.bars; ++b) {
+      for (std::size_t e = m.entry_begin[b]; e < m.entry_begin[b + 1]; ++e) {
+        v[m.slot[e]] += m.k0[b] * m.coef[e];
+      }
+    }
+    m.check.compute(m.kff);
+    const double ratio = m.check.info() == Eigen::Success ? m.check.pivot_ratio() : 0.0;
+    if (!(ratio >= kMinPivotRatio)) {
+      throw std::runtime_error(
+          "quasi-static: the stiffness matrix of the intact model is singular (rigid-body modes "
+          "are free): fix enough displacement components with [[boundary]] displacement = 0 "
+          "(for a plate one module thick, also z at a few nodes)");
+    }
+  }
+  cholmod_start(&m.cc);
+  m.cc.print = 0;
+  m.cc.supernodal = CHOLMOD_SIMPLICIAL;
+  m.cc.final_ll = 0;  // LDLᵀ: what cholmod_updown modifies
+  {
+    cholmod_sparse a = view(m.kff);
+    m.factor_L = cholmod_analyze(&a, &m.cc);
+    if (m.factor_L == nullptr) throw std::runtime_error("quasi-static: CHOLMOD analysis failed");
+    const int* perm = static_cast<const int*>(m.factor_L->Perm);
+    m.inverse_perm.assign(static_cast<std::size_t>(free_count), 0);
+    for (int k = 0; k < free_count; ++k) m.inverse_perm[static_cast<std::size_t>(perm[k])] = k;
+  }
+  m.old_factor = m.factor;
+  for (std::size_t b = 0; b < m.bars; ++b) {
+    initial_dissipation_ +=
+        bars.law(b).dissipated_energy(state_.max_strain[b], bars.rest_length[b]);
+  }
+  reading_.reaction.assign(motions_.size(), 0.0);
+  reading_.displacement.assign(motions_.size() + 3 * probes_.size(), 0.0);
+  measure();
+}
+
+QuasiStaticSolver::~QuasiStaticSolver() {
+  if (impl_) {
+    if (impl_->factor_L != nullptr) cholmod_free_factor(&impl_->factor_L, &impl_->cc);
+    cholmod_finish(&impl_->cc);
+  }
+}
+
+std::size_t QuasiStaticSolver::free_dofs() const {
+  return static_cast<std::size_t>(impl_->kff.rows());
+}
+
+bool QuasiStaticSolver::solve_to(double target, int& iterations, double& residual) {
+  Impl& m = *impl_;
+  const Bars& bars = net_.bars;
+  const auto& C = settings_.control_nodes;
+  const auto& R = settings_.control_reference;
+  const int k = settings_.control_component;
+  // Numeric factorisation of K_FF with the current secant ratios.
+  auto refactorise = [&] {
+    double* v = m.kff.valuePtr();
+    std::fill(v, v + m.kff.nonZeros(), 0.0);
+    for (std::size_t b = 0; b < m.bars; ++b) {
+      const double kb = m.k0[b] * m.factor[b];
+      for (std::size_t e = m.entry_begin[b]; e < m.entry_begin[b + 1]; ++e) {
+        v[m.slot[e]] += kb * m.coef[e];
+      }
+    }
+    cholmod_sparse a = view(m.kff);
+    if (!cholmod_factorize(&a, m.factor_L, &m.cc) || m.cc.status != CHOLMOD_OK) {
+      throw std::runtime_error(
+          "quasi-static: the secant stiffness matrix lost positive definiteness (CHOLMOD found a "
+          "non-positive pivot)");
+    }
+    m.old_factor = m.factor;
+  };
+  // Rank-k modification of the factor for the bars whose secant ratio changed since it was last
+  // factorised or modified: K += Σ Δk_b·w_b w_bᵀ, w_b = (n_b at A, −n_b at B) on the free DOFs.
+  auto modify = [&](bool update) {
+    std::size_t columns = 0, entries = 0;
+    for (std::size_t b : m.changed) {
+      const double dk = m.k0[b] * (m.factor[b] - m.old_factor[b]);
+      if ((dk > 0.0) != update || dk == 0.0) continue;
+      ++columns;
+      entries += static_cast<std::size_t>(m.mirror_sign[b] != 0.0 ? 1 : 6);
+    }
+    if (columns == 0) return true;
+    cholmod_sparse* c = cholmod_allocate_sparse(static_cast<std::size_t>(m.kff.rows()), columns,
+                                                entries, 1, 1, 0, CHOLMOD_REAL, &m.cc);
+    if (c == nullptr) throw std::runtime_error("quasi-static: out of memory (CHOLMOD)");
+    int* cp = static_cast<int*>(c->p);
+    int* ci = static_cast<int*>(c->i);
+    double* cx = static_cast<double*>(c->x);
+    int col = 0, nz = 0;
+    for (std::size_t b : m.changed) {
+      const double dk = m.k0[b] * (m.factor[b] - m.old_factor[b]);
+      if ((dk > 0.0) != update || dk == 0.0) continue;
+      const double root = std::sqrt(std::abs(dk));
+      cp[col] = nz;
+      std::pair<int, double> e[6];
+      int count = 0;
+      const std::uint32_t a = net_.bars.node_a[b], bb = net_.bars.node_b[b];
+      if (m.mirror_sign[b] != 0.0) {
+        const int fi = m.free_index[dof_of(a, net_.mirror_axis[b - m.first_mirror])];
+        if (fi >= 0) e[count++] = {m.inverse_perm[fi], root};
+      } else {
+        const double n[3] = {m.nx[b], m.ny[b], m.nz[b]};
+        for (int d = 0; d < 3; ++d) {
+          const int fa = m.free_index[dof_of(a, d)], fb = m.free_index[dof_of(bb, d)];
+          if (fa >= 0 && n[d] != 0.0) e[count++] = {m.inverse_perm[fa], root * n[d]};
+          if (fb >= 0 && n[d] != 0.0) e[count++] = {m.inverse_perm[fb], -root * n[d]};
+        }
+      }
+      std::sort(e, e + count);
+      for (int k2 = 0; k2 < count; ++k2) {
+        ci[nz] = e[k2].first;
+        cx[nz] = e[k2].second;
+        ++nz;
+      }
+      m.old_factor[b] = m.factor[b];
+      ++col;
+    }
+    cp[col] = nz;
+    const int ok = cholmod_updown(update ? 1 : 0, c, m.factor_L, &m.cc);
+    cholmod_free_sparse(&c, &m.cc);
+    return ok != 0 && m.cc.status == CHOLMOD_OK;
+  };
+  refactorise();
+  cholmod_dense* rhs_dense =
+      cholmod_allocate_dense(static_cast<std::size_t>(m.kff.rows()), 1,
+                             static_cast<std::size_t>(m.kff.rows()), CHOLMOD_REAL, &m.cc);
+  struct DenseGuard {
+    cholmod_dense*& d;
+    cholmod_common& c;
+    ~DenseGuard() { cholmod_free_dense(&d, &c); }
+  } guard{rhs_dense, m.cc};
+  for (int it = 0; it < settings_.max_iterations; ++it) {
+    ++iterations;
+    // Right-hand side for λ = 1 with the current secant ratios.
+    for (Eigen::Index i = 0; i < m.rhs.size(); ++i) m.rhs[i] = 0.0;
+    for (std::size_t d = 0; d < m.dofs; ++d) {
+      if (m.free_index[d] >= 0) m.rhs[m.free_index[d]] = m.pattern_f[d];
+    }
+    for (std::size_t b = 0; b < m.bars; ++b) {
+      if (m.rhs_begin[b] == m.rhs_begin[b + 1]) continue;
+      const double kb = m.k0[b] * m.factor[b];
+      for (std::size_t e = m.rhs_begin[b]; e < m.rhs_begin[b + 1]; ++e) {
+        m.rhs[m.rhs_row[e]] -= kb * m.rhs_value[e];
+      }
+    }
+    std::copy(m.rhs.data(), m.rhs.data() + m.rhs.size(), static_cast<double*>(rhs_dense->x));
+    cholmod_dense* x = cholmod_solve(CHOLMOD_A, m.factor_L, rhs_dense, &m.cc);
+    if (x == nullptr) throw std::runtime_error("quasi-static: CHOLMOD solve failed");
+    std::copy(static_cast<double*>(x->x), static_cast<double*>(x->x) + m.u1.size(), m.u1.data());
+    cholmod_free_dense(&x, &m.cc);
+    // λ from the control.
+    auto mean_u1 = [&](const std::vector<std::uint32_t>& set) {
+      double s = 0.0;
+      for (std::uint32_t n : set) {
+        const int d = dof_of(n, k);
+        s += m.free_index[d] >= 0 ? m.u1[m.free_index[d]] : m.pattern_u[d];
+      }
+      return s / static_cast<double>(set.size());
+    };
+    const double c1 = mean_u1(C) - (R.empty() ? 0.0 : mean_u1(R));
+    if (!std::isfinite(c1) || std::abs(c1) < 1e-300) {
+      throw std::runtime_error(
+          "quasi-static: the loading pattern does not move the control (its value stays 0): "
+          "check quasi_static.control_nodes, control_reference and control_component");
+    }
+    m.lambda = target / c1;
+    for (std::size_t d = 0; d < m.dofs; ++d) {
+      m.u[d] = m.free_index[d] >= 0 ? m.lambda * m.u1[m.free_index[d]] : m.lambda * m.pattern_u[d];
+    }
+    // Strains, trial history, new secant ratios, internal forces of the law.
+    std::fill(m.fint.begin(), m.fint.end(), 0.0);
+    double change = 0.0;
+    for (std::size_t b = 0; b < m.bars; ++b) {
+      const std::uint32_t a = bars.node_a[b], c = bars.node_b[b];
+      double eps;
+      if (m.mirror_sign[b] != 0.0) {
+        const int d = dof_of(a, net_.mirror_axis[b - m.first_mirror]);
+        eps = m.mirror_sign[b] * m.u[d] * bars.inverse_rest_length[b];
+      } else {
+        const std::size_t ia = 3 * static_cast<std::size_t>(a),
+                          ic = 3 * static_cast<std::size_t>(c);
+        eps = (m.nx[b] * (m.u[ic] - m.u[ia]) + m.ny[b] * (m.u[ic + 1] - m.u[ia + 1]) +
+               m.nz[b] * (m.u[ic + 2] - m.u[ia + 2])) *
+              bars.inverse_rest_length[b];
+      }
+      m.strain[b] = eps;
+      const RochaBilinear law = bars.law(b);
+      const double history = std::max(state_.max_strain[b], eps);
+      m.trial_history[b] = history;
+      const double s = eps <= 0.0 ? 1.0 : std::max(law.integrity(history), kResidualStiffness);
+      change = std::max(change, std::abs(s - m.factor[b]));
+      m.factor[b] = s;
+      const double force = m.k0[b] * s * eps * bars.rest_length[b];  // = EA·s·ε
+      if (m.mirror_sign[b] != 0.0) {
+        m.fint[dof_of(a, net_.mirror_axis[b - m.first_mirror])] += m.mirror_sign[b] * force;
+      } else {
+        const std::size_t ia = 3 * static_cast<std::size_t>(a),
+                          ic = 3 * static_cast<std::size_t>(c);
+        m.fint[ia] -= force * m.nx[b];
+        m.fint[ia + 1] -= force * m.ny[b];
+        m.fint[ia + 2] -= force * m.nz[b];
+        m.fint[ic] += force * m.nx[b];
+        m.fint[ic + 1] += force * m.ny[b];
+        m.fint[ic + 2] += force * m.nz[b];
+      }
+    }
+    // Out-of-balance of the law's forces at the free DOFs.
+    double r2 = 0.0, f2 = 0.0;
+    for (std::size_t d = 0; d < m.dofs; ++d) {
+      f2 += m.fint[d] * m.fint[d];
+      if (m.free_index[d] < 0) continue;
+      const double r = m.fint[d] - m.lambda * m.pattern_f[d];
+      r2 += r * r;
+    }
+    residual = f2 > 0.0 ? std::sqrt(r2 / f2) : std::sqrt(r2);
+    if (residual <= settings_.tolerance || change == 0.0) return true;
+    // Bring the factor to the new secant ratios: refactorise every 25 iterations (bounds the
+    // round-off of repeated modifications), otherwise update/downdate the changed bars.
+    m.changed.clear();
+    for (std::size_t b = 0; b < m.bars; ++b) {
+      if (m.factor[b] != m.old_factor[b]) m.changed.push_back(b);
+    }
+    if ((it + 1) % 25 == 0 || m.changed.size() > m.bars / 10) {
+      refactorise();
+    } else if (!modify(true) || !modify(false)) {
+      refactorise();  // a downdate that lost definiteness to round-off: start afresh
+    }
+  }
+  return false;
+}
+
+void QuasiStaticSolver::commit(double target) {
+  Impl& m = *impl_;
+  const Bars& bars = net_.bars;
+  const double pseudo_time = target / settings_.final_control;
+  for (std::size_t b = 0; b < m.bars; ++b) {
+    const bool was_broken = bars.law(b).broken(state_.max_strain[b]);
+    state_.max_strain[b] = m.trial_history[b];
+    if (!was_broken && bars.law(b).broken(state_.max_strain[b])) state_.break_time[b] = pseudo_time;
+    state_.bar_force[b] = m.k0[b] * m.factor[b] * m.strain[b] * bars.rest_length[b];
+    state_.bar_length[b] = bars.rest_length[b] * (1.0 + m.strain[b]);
+  }
+  for (std::size_t i = 0; i < m.nodes; ++i) {
+    state_.x[i] = net_.nodes.x[i] + m.u[3 * i];
+    state_.y[i] = net_.nodes.y[i] + m.u[3 * i + 1];
+    state_.z[i] = net_.nodes.z[i] + m.u[3 * i + 2];
+  }
+  // External work, trapezoidal: g = F_int on prescribed DOFs (reaction + applied force there),
+  // λ·f on free loaded DOFs.
+  double dw = 0.0;
+  for (std::size_t d = 0; d < m.dofs; ++d) {
+    if (!m.loaded[d] && m.free_index[d] >= 0) continue;
+    const double g = m.free_index[d] >= 0 ? m.lambda * m.pattern_f[d] : m.fint[d];
+    dw += 0.5 * (m.g_prev[d] + g) * (m.u[d] - m.u_prev[d]);
+    m.g_prev[d] = g;
+    m.u_prev[d] = m.u[d];
+  }
+  state_.integrals.external_work += dw;
+  state_.integrals.max_external_work =
+      std::max(state_.integrals.max_external_work, std::abs(state_.integrals.external_work));
+  m.control_prev = target;
+  state_.time = pseudo_time;
+}
+
+void QuasiStaticSolver::measure() {
+  Impl& m = *impl_;
+  const Bars& bars = net_.bars;
+  double stored = 0.0, dissipated = 0.0;
+  for (std::size_t b = 0; b < m.bars; ++b) {
+    const RochaBilinear law = bars.law(b);
+    stored += law.stored_energy(m.strain[b], state_.max_strain[b], bars.rest_length[b]);
+    dissipated += law.dissipated_energy(state_.max_strain[b], bars.rest_length[b]);
+  }
+  ledger_ = EnergyLedger{};
+  ledger_.time = state_.time;
+  ledger_.external_work = state_.integrals.external_work;
+  ledger_.elastic = stored;
+  ledger_.fracture = ledger_.external_work - stored;
+  ledger_.fracture_law = dissipated - initial_dissipation_;
+  ledger_.max_external_work = state_.integrals.max_external_work;
+  reading_.time = state_.time;
+  for (std::size_t i = 0; i < motions_.size(); ++i) {
+    const PrescribedMotion& pm = motions_[i];
+    double r = 0.0, u = 0.0;
+    for (std::uint32_t n : pm.nodes) {
+      const int d = dof_of(n, pm.component);
+      r += m.fint[d] - m.lambda * m.pattern_f[d];
+      u += m.u[d];
+    }
+    reading_.reaction[i] = r;
+    reading_.displacement[i] = u / static_cast<double>(pm.nodes.size());
+  }
+  for (std::size_t p = 0; p < probes_.size(); ++p) {
+    for (int c = 0; c < 3; ++c) {
+      double u = 0.0;
+      for (std::uint32_t n : probes_[p].nodes) u += m.u[dof_of(n, c)];
+      reading_.displacement[motions_.size() + 3 * p + c] =
+          u / static_cast<double>(probes_[p].nodes.size());
+    }
+  }
+}
+
+QuasiStaticStep QuasiStaticSolver::advance() {
+  Impl& m = *impl_;
+  QuasiStaticStep rec;
+  rec.step = step_ + 1;
+  const double start = m.control_prev;
+  const double end = settings_.final_control * static_cast<double>(step_ + 1) /
+                     static_cast<double>(settings_.steps);
+  // Walk from start to end in sub-increments; an increment that does not converge is halved.
+  double reached = start;
+  int depth = 0;
+  double increment = end - start;
+  while (reached != end) {
+    double target = reached + increment;
+    if ((increment > 0.0 && target > end) || (increment < 0.0 && target < end)) target = end;
+    int iterations = 0;
+    double residual = 0.0;
+    const bool ok = solve_to(target, iterations, residual);
+    rec.iterations += iterations;
+    if (!ok && depth < settings_.max_halvings) {
+      // Back to the committed state's secant ratios before retrying a smaller increment.
+      const Bars& bars = net_.bars;
+      for (std::size_t b = 0; b < m.bars; ++b) {
+        m.factor[b] = m.strain[b] <= 0.0 ? 1.0
+                                         : std::max(bars.law(b).integrity(state_.max_strain[b]),
+                                                    kResidualStiffness);
+      }
+      increment *= 0.5;
+      ++depth;
+      continue;
+    }
+    if (!ok) rec.converged = false;
+    rec.residual = std::max(rec.residual, residual);
+    commit(target);
+    reached = target;
+  }
+  ++step_;
+  state_.step = step_;
+  measure();
+  rec.load_factor = m.lambda;
+  rec.control = end;
+  return rec;
+}
+
+std::vector<double> QuasiStaticSolver::bar_damage() const {
+  std::vector<double> d(net_.bars.size());
+  for (std::size_t b = 0; b < d.size(); ++b) d[b] = net_.bars.law(b).damage(state_.max_strain[b]);
+  return d;
+}
+
+std::size_t QuasiStaticSolver::broken_bar_count() const {
+  std::size_t count = 0;
+  for (std::size_t b = 0; b < net_.bars.size(); ++b) {
+    count += state_.max_strain[b] >= net_.bars.ultimate_strain[b];
+  }
+  return count;
+}
+
+}  // namespace ldem
