@@ -140,14 +140,14 @@ class SofteningShape(Effect):
 class Heterogeneity(Effect):
     """Weibull random field of the bar peak strain (strength) with coefficient of variation cv, mean kept,
     correlation length = the material's maximum aggregate size if reported, else depth/10 (never below Lc);
-    one seed (seed 1) on the cv grid: the same uniform numbers at every cv, so the curve changes smoothly with
-    cv (more seeds average better but cost a run each per grid node).
+    the mean over seeds 1-3 on the cv grid: the same uniform numbers at every cv, so the curve changes smoothly
+    with cv, and the mean of three fields is closer to the mean behaviour of a set of repeats.
     Signature: the peak lower and rounder than the homogeneous model at the same mean strength, pre-peak
     nonlinearity (residual negative just before the peak), stronger in unnotched than in notched beams."""
     name = "heterogeneity"
     signature = "residual negative around the peak (rounded, lower peak), pre-peak nonlinearity"
     GRID = (0.0, 0.1, 0.2, 0.3, 0.4)
-    seeds = (1,)
+    seeds = (1, 2, 3)
 
     def params(self, ctx):
         return [Param("cv", "-", 0.0, 0.4, start=0.15)]
@@ -175,10 +175,10 @@ class Grading(Effect):
     top) too high or too low with the early post-peak right; the pre-peak unaffected."""
     name = "grading"
     signature = "late post-peak (crack near the top) residual of one sign, early post-peak right"
-    GRID = (1 / 3, 0.5, 0.7, 1.0, 1.4, 2.0, 3.0)
+    GRID = (0.25, 0.5, 0.7, 1.0, 1.4, 2.0, 3.0, 4.0)
 
     def params(self, ctx):
-        return [Param("gf_top_bottom_ratio", "-", 1 / 3, 3.0, log=True, start=1.0)]
+        return [Param("gf_top_bottom_ratio", "-", 0.25, 4.0, log=True, start=1.0)]
 
     def neutral(self, ctx):
         return {"gf_top_bottom_ratio": 1.0}

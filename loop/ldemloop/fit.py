@@ -67,7 +67,6 @@ class Problem:
         self.material = material
         self.ctx = ctx
         self.evaluations = 0
-        self.anchor_lch = None      # l_ch of the base fit, set before the candidates are fitted
 
     def parameters(self, effect) -> list:
         return list(self.material.free) + (effect.params(self.ctx) if effect else [])
@@ -82,7 +81,7 @@ class Problem:
         eff = {p.name: theta_phys[p.name] for p in (effect.params(self.ctx) if effect else [])}
         return mat, eff
 
-    def predict(self, theta_phys: dict, effect):
+    def predict(self, theta_phys: dict, effect, anchor=None):
         """Model ordinate at every observation's points, and the model curves (for plots), or Infeasible."""
         mat, eff = self.split(theta_phys, effect)
         E, ft, gf = mat["young_modulus"], mat["tensile_strength"], mat["fracture_energy"]
@@ -91,7 +90,7 @@ class Problem:
         seeds = effect.seeds if effect else (None,)
         curves = {}
         for spec, model in self.models.items():
-            c = model.curve(E, ft, l_ch, shape, seeds, anchor=self.anchor_lch if effect else None)
+            c = model.curve(E, ft, l_ch, shape, seeds, anchor=anchor if effect else None)
             if isinstance(c, Infeasible):
                 return c
             curves[spec] = c
@@ -115,7 +114,7 @@ class Problem:
             n += 1
         return tot / n if n else float("nan")
 
-    def fit(self, effect=None, starts=None):
+    def fit(self, effect=None, starts=None, anchor=None):
         """Minimise the calibration objective: differential evolution over the unit cube of the parameters
         (a global search: the objective has local minima, because the coarse lattice's curves have
         snap-through drops whose position moves with l_ch and the interpolation between l_ch nodes is exact
@@ -129,7 +128,7 @@ class Problem:
 
         def g(u):
             evals[0] += 1
-            return self.objective({p.name: p.from_unit(ui) for p, ui in zip(params, u)}, effect)
+            return self.objective({p.name: p.from_unit(ui) for p, ui in zip(params, u)}, effect, anchor)
 
         # population 8 per parameter, 30 generations: ~1000 evaluations, each a few ms once the runs are
         # cached; the runs it needs are those of the l_ch nodes (and effect nodes) it visits
@@ -138,7 +137,7 @@ class Problem:
         total += evals[0]
         best = {"theta": {p.name: p.from_unit(ui) for p, ui in zip(params, de.x)}, "objective": float(de.fun)}
         for st in [best["theta"]] + list(starts or []):
-            r = self._nelder_mead(params, effect, st, step=0.05)
+            r = self._nelder_mead(params, effect, st, step=0.05, anchor=anchor)
             total += r["evaluations"]
             if r["objective"] < best["objective"]:
                 best = r
@@ -147,11 +146,11 @@ class Problem:
         self.evaluations += total
         return best
 
-    def objective(self, theta: dict, effect, part="calibration") -> float:
-        r = self.predict(theta, effect)
+    def objective(self, theta: dict, effect, anchor=None, part="calibration") -> float:
+        r = self.predict(theta, effect, anchor)
         return INFEASIBLE if isinstance(r, Infeasible) else self.objective_from(r[0], part)
 
-    def _nelder_mead(self, params, effect, given, step=None):
+    def _nelder_mead(self, params, effect, given, step=None, anchor=None):
         start = np.array([p.to_unit(given.get(p.name, p.start if p.start is not None else 0.5 * (p.lo + p.hi)))
                           for p in params])
         start = np.clip(start, 0.02, 0.98)
@@ -164,7 +163,7 @@ class Problem:
         def f(u):
             evals[0] += 1
             th = phys(u)
-            val = self.objective(th, effect)
+            val = self.objective(th, effect, anchor)
             if val < best[0]:
                 best[0], best[1] = val, th
             return val

@@ -13,7 +13,7 @@ from .simulate import LOG_LCH_STEP
 
 
 def fmt_theta(t: dict) -> str:
-    return ", ".join(f"{k} = {v:.4g}" for k, v in (t or {}).items())
+    return ", ".join(f"{k} = {v:.4g}" if isinstance(v, (int, float)) else f"{k}: {v}" for k, v in (t or {}).items())
 
 
 def _clean(o):

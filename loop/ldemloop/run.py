@@ -17,7 +17,7 @@ from . import effects as effects_mod
 from . import metrics, report, selection
 from .fit import Problem, material_params
 from .observe import observations
-from .simulate import E_REF, EPS_REF, FeatureMissing, Runner, SpecimenModel, Infeasible
+from .simulate import E_REF, EPS_REF, LOG_LCH_STEP, FeatureMissing, Runner, SpecimenModel, Infeasible
 from .specimens import UnsupportedError, builder_for
 
 # Quasi-static increments per run. All runs of a specimen share the control ramp 0 → final_control; the
@@ -48,9 +48,14 @@ def _final_control(spec_obs, g, f_over_E):
     return final, steps
 
 
-def _evaluate(problem: Problem, theta: dict, effect):
+def node_of(l_ch: float) -> float:
+    """The l_ch grid node nearest to l_ch (simulate.LOG_LCH_STEP)."""
+    return 10 ** (round(math.log10(l_ch) / LOG_LCH_STEP) * LOG_LCH_STEP)
+
+
+def _evaluate(problem: Problem, theta: dict, effect, anchor=None):
     """Metrics of a parameter set: per observation, on calibration / held-out / whole, plus structure."""
-    r = problem.predict(theta, effect)
+    r = problem.predict(theta, effect, anchor)
     if isinstance(r, Infeasible):
         return None
     ys, xy = r
@@ -117,7 +122,7 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="normal", cache_dir=
         f"held-out {held if held is None else round(held, 4)}, whole {base_eval['rms_whole']:.4f} "
         f"({base['evaluations']} evaluations, {len(runner.log)} runs)")
 
-    problem.anchor_lch = problem.l_ch(base["theta"])
+    base_lch = problem.l_ch(base["theta"])
     chosen = [e for e in effects_mod.EFFECTS if only_effects is None or e.name in only_effects]
 
     def try_effect(e):
@@ -127,11 +132,21 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="normal", cache_dir=
         try:
             # from the base fit with the effect switched off (never worse than the base model) and from the
             # base fit with the effect's own start
-            f = problem.fit(e, starts=[{**base["theta"], **e.neutral(ctx)}])
+            # The effect enters as an increment at an l_ch node (simulate.SpecimenModel.curve): first at the
+            # base fit's, then, while the refit moves l_ch to another node, at the refit's (at most 3 times)
+            anchor = node_of(base_lch)
+            starts = [{**base["theta"], **e.neutral(ctx)}]
+            for _ in range(3):
+                f = problem.fit(e, starts=starts, anchor=anchor)
+                moved = node_of(problem.l_ch(f["theta"]))
+                if abs(math.log10(moved / anchor)) < 1e-9:
+                    break
+                anchor = moved
+                starts = [f["theta"], {**base["theta"], **e.neutral(ctx)}]
         except FeatureMissing as fm:
             return {"name": e.name, "available": False, "signature": e.signature,
                     "reason": f"this ldem binary lacks the feature: {fm}"}
-        ev = _evaluate(problem, f["theta"], e)
+        ev = _evaluate(problem, f["theta"], e, anchor)
         if ev is None:
             return {"name": e.name, "available": True, "reason": "no feasible fit", "score": None}
         k = len(e.params(ctx))
@@ -140,7 +155,7 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="normal", cache_dir=
                 "parameters": e.describe(eff), "raw_parameters": eff,
                 "base_parameters": {p.name: f["theta"][p.name] for p in mp.free},
                 "rms_calibration": ev["rms_calibration"], "rms_held_out": ev["rms_held_out"],
-                "rms_whole": ev["rms_whole"], "lch_over_base_lch": problem.l_ch(f["theta"]) / problem.anchor_lch,
+                "rms_whole": ev["rms_whole"], "lch_over_base_lch": problem.l_ch(f["theta"]) / base_lch, "anchor_lch": anchor,
                 "score": selection.score(ev[f"rms_{score_part}"], k),
                 "structured": ev["structured"], "evaluations": f["evaluations"], "_eval": ev, "_effect": e}
 

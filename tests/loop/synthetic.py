@@ -88,7 +88,7 @@ def truth_curve(model: SpecimenModel, effect: str | None, value):
     if effect == "softening_shape":
         shape = {"softening_psi": value}
     elif effect == "heterogeneity":
-        # the mean of three specimens with seeds other than the loop's (seed 1): a real mean of repeats
+        # the mean of three specimens with seeds other than the loop's (1, 2, 3): a real mean of repeats
         shape = {"weibull_cv": value, "correlation_length": max(SPEC["depth"] / 10, model.g.spacing)}
         seeds = (11, 12, 13)
     elif effect == "grading":

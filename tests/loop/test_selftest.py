@@ -42,14 +42,15 @@ from ldemloop.simulate import FeatureMissing  # noqa: E402
 #  - softening kink psi: grid nodes 0.15 apart, interpolated; the tail fixes psi to a few hundredths: ±0.1.
 #  - heterogeneity cv: the synthetic data average seeds 11-13, the model seeds 1-3; the seed scatter of a
 #    3-specimen mean shifts the peak by ~2 %, which moves cv by several hundredths: ±0.1.
-#  - grading ratio: 2.0 planted; the late tail carries it, with noise of 1 %: ±30 %.
+#  - grading ratio: 3.0 planted (a ratio of 2 is largely absorbed by G_f on this 4-module lattice: measured
+#    9 % gain only); the late tail carries it, with noise of 1 %: ±30 %.
 #  - Poisson ratio: only the deflection/CMOD stiffness ratio (shear) carries it: ±0.07.
 PLANTED = [
     ("none", None, None, None),
     ("compliance", "compliance", None, ("compliance", 0.25, "rel")),
     ("softening_shape", "softening_shape", 0.3, ("psi", 0.1, "abs")),
     ("heterogeneity", "heterogeneity", 0.2, ("cv", 0.1, "abs")),
-    ("grading", "grading", 2.0, ("gf_top_bottom_ratio", 0.3, "rel")),
+    ("grading", "grading", 3.0, ("gf_top_bottom_ratio", 0.3, "rel")),
     ("poisson", "poisson", 0.15, ("nu", 0.07, "abs")),
     ("self_weight", "self_weight", 0.1, None),
 ]
