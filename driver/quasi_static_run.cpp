@@ -187,6 +187,9 @@ RunStatus run_quasi_static(const CaseSpec& spec, const RunOptions& opt) {
                              {"tolerance", spec.quasi_static.tolerance},
                              {"peak_reaction", peak_reaction}};
   summary["energy"] = detail::energy_summary(e, max_rel_error);
+  // What displacement control could not follow: the energy released where the load drops within a
+  // step (a local snap-back), dissipated dynamically in a real test.
+  summary["energy"]["snap_through_loss"] = e.fracture - e.fracture_law;
   summary["energy"]["note"] =
       "quasi-static: fracture = W - U; max_relative_balance_error = |fracture - fracture_law| / "
       "max W (trapezoidal work against the law's dissipation)";

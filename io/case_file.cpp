@@ -748,8 +748,8 @@ void read_material(const TableReader& top, CaseSpec& spec) {
       "a [material] table with young_modulus, density, fracture_energy and one of "
       "peak_strain | failure_factor | flaw_size");
   t.allow({"law", "young_modulus", "poisson_ratio", "density", "fracture_energy", "peak_strain",
-           "failure_factor", "flaw_size", "ultimate_strain", "ultimate_ratio", "position_jitter",
-           "jitter_seed"});
+           "failure_factor", "flaw_size", "ultimate_strain", "ultimate_ratio", "softening",
+           "kink_stress_ratio", "kink_strain_fraction", "position_jitter", "jitter_seed"});
   MaterialSpec& m = spec.material;
   {
     const Names laws{"rocha_bilinear"};
@@ -813,6 +813,22 @@ void read_material(const TableReader& top, CaseSpec& spec) {
   if (t.has("ultimate_ratio")) {
     m.ultimate_ratio = read_field(t, "ultimate_ratio", {"the ultimate ratio k_r = ε_r/ε_p", 1.0});
   }
+
+  // Softening shape: linear (Rocha's law) or bilinear (a kink, same fracture energy).
+  if (t.has("softening")) {
+    const Names shapes{"linear", "bilinear"};
+    m.bilinear_softening = t.choice("softening", shapes, "softening shape", "") == 1;
+  }
+  for (const char* key : {"kink_stress_ratio", "kink_strain_fraction"}) {
+    t.check(m.bilinear_softening || !t.has(key), key,
+            "needs softening = \"bilinear\" (the linear softening has no kink)");
+  }
+  m.kink_stress_ratio = t.number_or("kink_stress_ratio", m.kink_stress_ratio);
+  t.check(m.kink_stress_ratio > 0.0 && m.kink_stress_ratio < 1.0, "kink_stress_ratio",
+          "is out of range: the force at the kink over the peak force must lie in (0, 1)");
+  m.kink_strain_fraction = t.number_or("kink_strain_fraction", m.kink_strain_fraction);
+  t.check(m.kink_strain_fraction > 0.0 && m.kink_strain_fraction < 1.0, "kink_strain_fraction",
+          "is out of range: the kink's position in the softening range must lie in (0, 1)");
 
   m.position_jitter = t.number_or("position_jitter", 0.0);
   t.check(m.position_jitter >= 0.0 && m.position_jitter < 0.5, "position_jitter",

@@ -120,6 +120,10 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
   LatticeModel model;
   Network& net = model.network;
   net.spacing = lc;
+  if (mat.bilinear_softening) {
+    net.bars.kink_position = mat.kink_strain_fraction;
+    net.bars.kink_force_ratio = mat.kink_stress_ratio;
+  }
   const std::size_t corner_count = static_cast<std::size_t>(nx + 1) * (ny + 1) * (nz + 1);
   std::vector<std::uint32_t> corner_id(corner_count, kNoNode);
   std::vector<std::uint32_t> centre_id(static_cast<std::size_t>(nx) * ny * nz, kNoNode);
@@ -205,11 +209,15 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
     g.rigidity = weight * factor * m.young_modulus * lc * lc;
     g.rest_length = length;
     g.fracture_area = weight * ca * lc * lc * (kind == BarKind::diagonal ? diag_ratio : 1.0);
-    const RochaBilinear law = calibrate_bar(m, g);
+    RochaBilinear law = calibrate_bar(m, g);
     const double kr = ultimate_ratio(law);
     if (!(kr >= 1.0)) {
       ++snapback;
       worst_kr = std::min(worst_kr, kr);
+    }
+    if (mat.bilinear_softening) {
+      law.ultimate_strain = bilinear_ultimate_strain(
+          law.peak_strain, law.ultimate_strain, mat.kink_strain_fraction, mat.kink_stress_ratio);
     }
     net.bars.add(a, b, length, law, g.fracture_area, kind);
     ++model.bars_by_kind[static_cast<int>(kind)];
@@ -357,9 +365,14 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
           g.rigidity = nh.longitudinal_factor() * m.young_modulus * lc * lc;
           g.rest_length = half_length;
           g.fracture_area = 0.5 * ca * lc * lc;
-          const RochaBilinear law = calibrate_bar(m, g);
+          RochaBilinear law = calibrate_bar(m, g);
           if (!(ultimate_ratio(law) >= 1.0)) {
             throw std::invalid_argument("material: a mirror bar would snap back (k_r < 1)");
+          }
+          if (mat.bilinear_softening) {
+            law.ultimate_strain =
+                bilinear_ultimate_strain(law.peak_strain, law.ultimate_strain,
+                                         mat.kink_strain_fraction, mat.kink_stress_ratio);
           }
           net.add_mirror_bar(c, sym.axis, plane, half_length, law, g.fracture_area, 0.0);
           ++model.mirror_bars;

@@ -50,6 +50,13 @@ struct MaterialSpec {
   // At most one of: ultimate_strain ε_r, ultimate_ratio k_r; neither → energy equality.
   FieldSpec ultimate_strain;
   FieldSpec ultimate_ratio;
+  // Softening shape of every bar (constitutive/rocha_bilinear.hpp): linear, or bilinear with the
+  // kink at force ψ·F_p and at the fraction r of the softening range (defaults: Petersson 1981,
+  // ψ = 1/3, r = 2/9 of the range, i.e. w_k = 0.8·G_f/f_t of w_c = 3.6·G_f/f_t), with the fracture
+  // energy of the linear law kept.
+  bool bilinear_softening = false;
+  double kink_stress_ratio = 1.0 / 3.0;     // ψ
+  double kink_strain_fraction = 2.0 / 9.0;  // r
   // Seeded random perturbation of node positions, as a fraction of Lc (0 = none).
   double position_jitter = 0.0;
   std::uint64_t jitter_seed = 0;

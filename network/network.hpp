@@ -45,8 +45,11 @@ struct Bars {
   [[nodiscard]] std::size_t slab_count() const {
     return slab_begin.empty() ? 0 : slab_begin.size() - 1;
   }
+  // Softening shape of every bar (RochaBilinear): r = 1, ψ = 0 is the linear softening.
+  double kink_position = 1.0;
+  double kink_force_ratio = 0.0;
   [[nodiscard]] RochaBilinear law(std::size_t i) const {
-    return {stiffness[i], peak_strain[i], ultimate_strain[i]};
+    return {stiffness[i], peak_strain[i], ultimate_strain[i], kink_position, kink_force_ratio};
   }
   void reserve(std::size_t n);
   void add(std::uint32_t a, std::uint32_t b, double length, const RochaBilinear& law, double area,

@@ -159,6 +159,7 @@ void Simulation::bar_forces() {
   const double* ea = bars.stiffness.data();
   const double* ep = bars.peak_strain.data();
   const double* er = bars.ultimate_strain.data();
+  const double kink_r = bars.kink_position, kink_psi = bars.kink_force_ratio;
   double* emax = state_.max_strain.data();
   double* f_prev = state_.bar_force.data();
   double* l_prev = state_.bar_length.data();
@@ -181,7 +182,7 @@ void Simulation::bar_forces() {
   };
   const auto bar_update = [=](std::size_t b, double length, Sums& sums) {
     const double strain = length * inv_l0[b] - 1.0;
-    const RochaBilinear law{ea[b], ep[b], er[b]};
+    const RochaBilinear law{ea[b], ep[b], er[b], kink_r, kink_psi};
     double history = emax[b];
     const double force = law.force(strain, history);
     sums.work += 0.5 * (f_prev[b] + force) * (length - l_prev[b]);

@@ -371,3 +371,46 @@ TEST_CASE("softening is fixed by eps_r then by k_r then by the energy equality",
   material.ultimate_strain = 0.06;  // wins over k_r (seed 001 case 2: fixed ε_r = 0.06)
   CHECK(ldem::calibrate_bar(material, geometry).ultimate_strain == 0.06);
 }
+
+TEST_CASE("bilinear softening: continuous envelope, kept fracture energy, consistent dissipation",
+          "[constitutive][rocha]") {
+  // Petersson's kink (ψ = 1/3 at r = 2/9 of the softening range) on a bar whose linear law ends
+  // at k_r = 4: the extended ultimate strain keeps ½·EA·ε_p·ε_r,linear·L0.
+  const double ea = 2.0e5, ep = 1e-4, er_linear = 4e-4, l0 = 0.01;
+  const double r = 2.0 / 9.0, psi = 1.0 / 3.0;
+  ldem::RochaBilinear law{ea, ep, ldem::bilinear_ultimate_strain(ep, er_linear, r, psi), r, psi};
+  const ldem::RochaBilinear linear{ea, ep, er_linear};
+  CHECK(law.fracture_work(l0) == Approx(linear.fracture_work(l0)).epsilon(1e-14));
+  // Petersson: w_c = 3.6·G_f/f_t against 2·G_f/f_t for the linear law, i.e. a softening range
+  // 1.8 times longer.
+  CHECK((law.ultimate_strain - ep) / (er_linear - ep) == Approx(1.8).epsilon(1e-12));
+  const double ek = law.kink_strain();
+  CHECK(law.envelope_force(ek) == Approx(psi * ea * ep).epsilon(1e-12));
+  // Continuity around the kink and the peak (no jump larger than the slope times the step).
+  const double h = 1e-12;
+  CHECK(std::abs(law.envelope_force(ek + h) - law.envelope_force(ek - h)) < 1e-3);
+  CHECK(std::abs(law.envelope_force(ep + h) - law.envelope_force(ep - h)) < 1e-3);
+  CHECK(law.envelope_force(law.ultimate_strain) == 0.0);
+  // dissipated_energy = ∫ envelope − secant triangle, against a midpoint-rule integral
+  // (1e5 intervals: error ~1e-10 relative, far below the 1e-7 asked).
+  for (double emax :
+       {0.5 * (ep + ek), ek, 0.5 * (ek + law.ultimate_strain), 2 * law.ultimate_strain}) {
+    const double e = std::min(emax, law.ultimate_strain);
+    const int n = 100000;
+    double work = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const double s = (i + 0.5) * e / n;
+      work += law.envelope_force(s) * e / n;
+    }
+    const double expected = (work - 0.5 * law.envelope_force(e) * e) * l0;
+    CHECK(law.dissipated_energy(emax, l0) == Approx(expected).epsilon(1e-7));
+  }
+  CHECK(law.dissipated_energy(law.ultimate_strain, l0) ==
+        Approx(linear.fracture_work(l0)).epsilon(1e-12));
+  // The default shape is the linear law, bit for bit.
+  const ldem::RochaBilinear plain{ea, ep, er_linear, 1.0, 0.0};
+  for (double s : {0.5 * ep, 1.5 * ep, 3.0 * ep}) {
+    CHECK(plain.envelope_force(s) == linear.envelope_force(s));
+    CHECK(plain.dissipated_energy(s, l0) == linear.dissipated_energy(s, l0));
+  }
+}
