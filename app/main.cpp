@@ -2,12 +2,21 @@
 //
 //   ldem run [CASE.toml] [--out DIR] [--set key=value ...] [--threads N] [--restart DIR]
 //   ldem info [CASE.toml] [--set key=value ...]
+//   ldem loop DATASET_DIR [--out DIR] [--jobs N] [--resolution coarse|normal] [--effects a,b]
+//
+// `loop` confronts the model with a measured dataset (validation/measured/FORMAT.md): it runs
+// loop/ldem_loop.py with this binary as the simulator (the loop's code is Python: numpy/scipy
+// optimisers and matplotlib pictures).
 //
 // Without CASE, both use the embedded default case (cases/05_notched_plate/case.toml).
 #include <omp.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -64,6 +73,19 @@ int main(int argc, char** argv) {
   info->add_option("case", info_case, "Case file (TOML); the embedded default case if omitted");
   info->add_option("--set", info_set, "Override a case key: dotted.key=toml_value (repeatable)");
 
+  std::string loop_dataset, loop_out, loop_resolution = "normal", loop_effects;
+  int loop_jobs = 2;
+  CLI::App* loop = app.add_subcommand(
+      "loop",
+      "Fit the model to a measured dataset, trace the residual to a missing effect, report");
+  loop->add_option("dataset", loop_dataset, "Dataset folder (validation/measured/FORMAT.md)")
+      ->required();
+  loop->add_option("--out,-o", loop_out, "Output directory (default: out/loop_<dataset folder>)");
+  loop->add_option("--jobs,-j", loop_jobs, "Simulations at once (1 or 2)")->check(CLI::Range(1, 2));
+  loop->add_option("--resolution", loop_resolution, "Lattice resolution")
+      ->check(CLI::IsMember({"coarse", "normal"}));
+  loop->add_option("--effects", loop_effects, "Comma-separated subset of the candidate effects");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -87,6 +109,41 @@ int main(int argc, char** argv) {
       opt.overrides = run_set;
       const ldem::RunStatus st = ldem::run_case(c.spec, opt);
       return st == ldem::RunStatus::completed ? 0 : (st == ldem::RunStatus::interrupted ? 3 : 4);
+    }
+    if (*loop) {
+      namespace fs = std::filesystem;
+      const std::string script = std::string(LDEM_SOURCE_DIR) + "/loop/ldem_loop.py";
+      const std::string self = fs::canonical("/proc/self/exe").string();
+      std::string out = loop_out;
+      if (out.empty()) {
+        out = "out/loop_" + fs::path(loop_dataset).lexically_normal().filename().string();
+        if (out == "out/loop_")
+          out += fs::path(loop_dataset).lexically_normal().parent_path().filename().string();
+      }
+      const std::string python =
+          access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3";
+      std::vector<std::string> args{python,
+                                    script,
+                                    loop_dataset,
+                                    "--ldem",
+                                    self,
+                                    "--out",
+                                    out,
+                                    "--jobs",
+                                    std::to_string(loop_jobs),
+                                    "--resolution",
+                                    loop_resolution};
+      if (!loop_effects.empty()) {
+        args.push_back("--effects");
+        args.push_back(loop_effects);
+      }
+      std::vector<char*> argv_exec;
+      for (std::string& a : args) argv_exec.push_back(a.data());
+      argv_exec.push_back(nullptr);
+      std::fflush(stdout);
+      execvp(argv_exec[0], argv_exec.data());
+      throw std::runtime_error("cannot start " + python + " " + script + ": " +
+                               std::strerror(errno));
     }
     if (*info) {
       Loaded c = load(info_case, info_set);
