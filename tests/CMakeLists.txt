@@ -45,6 +45,12 @@ add_test(NAME validation/zhang_paulino_quick
                  $<TARGET_FILE:ldem> --quick --out ${CMAKE_BINARY_DIR}/validation_zhang_paulino_quick)
 set_tests_properties(validation/zhang_paulino_quick PROPERTIES LABELS slow TIMEOUT 300)
 
+# The quasi-static route against slow explicit loading on the notched beam of cases/06.
+add_test(NAME validation/quasi_static_vs_explicit
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/validation/quasi_static/compare_explicit.py
+                 $<TARGET_FILE:ldem> --out ${CMAKE_BINARY_DIR}/validation_quasi_static)
+set_tests_properties(validation/quasi_static_vs_explicit PROPERTIES LABELS slow TIMEOUT 300)
+
 # The loop with measured data (loop/): its self-test and dataset runs live in tests/loop.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/loop/CMakeLists.txt)
   add_subdirectory(loop)
