@@ -23,34 +23,50 @@ from .specimens import UnsupportedError, builder_for
 # Quasi-static increments per run. All runs of a specimen share the control ramp 0 → final_control; the
 # peak then falls at 5–15 % of the ramp, i.e. 20–60 increments up to the peak (peak load within ~0.5 %).
 STEPS = 150
-# The normalised final control covers the measured range at the starting f_t/E divided by this factor, so
-# the fit may lower f_t/E by as much before the model stops short of the data (beyond its end the model
-# keeps its last, tail, value). With STEPS = 150 the peak of a notched beam falls after ~10-20 increments.
-CONTROL_MARGIN = 1.5
+# The normalised final control covers the measured range down to the lowest f_t/E of the bounds, but at
+# most this factor below the starting f_t/E (beyond its end the model keeps its last, tail, value; a fit of
+# the Grégoire beams with a factor 1.5 went to 2.5x below the start and lost the tail).
+CONTROL_MARGIN = 4.0
 # An unnotched beam peaks at a CMOD 20x below the end of its record: at least this many increments up to
 # the measured peak (the peak load then within ~1 %), at most MAX_STEPS (cost: ~13 ms per secant iteration).
 STEPS_TO_PEAK = 12
 MAX_STEPS = 400
 
 
-def _final_control(spec_obs, g, f_over_E):
+def _final_control(spec_obs, g, f_over_E, f_over_E_min):
     """Normalised final CMOD of a specimen's runs and the number of steps, from the measured range of its
-    observations: at least STEPS_TO_PEAK increments up to the measured peak, STEPS..MAX_STEPS in all."""
-    b0 = f_over_E / EPS_REF
+    observations: the range is covered down to the smallest f_t/E the bounds allow (but at most
+    CONTROL_MARGIN times below the start), with at least STEPS_TO_PEAK increments up to the measured peak at
+    the starting f_t/E, STEPS..MAX_STEPS in all."""
+    b0 = max(f_over_E_min, f_over_E / CONTROL_MARGIN) / EPS_REF
     need, peak_at = 0.0, math.inf
     for o in spec_obs:
         # a beam rotating about a hinge near the top: CMOD ≈ 4·D·δ/S (at least δ)
         ratio = 1.0 if o.x_quantity == "cmod" else max(1.0, 4 * g.depth / g.span)
         need = max(need, float(np.max(o.x)) * ratio)
         peak_at = min(peak_at, float(o.x[np.argmax(o.y)]) * ratio)
-    final = CONTROL_MARGIN * need / b0
-    steps = int(np.clip(math.ceil(STEPS_TO_PEAK * CONTROL_MARGIN * need / max(peak_at, 1e-12)), STEPS, MAX_STEPS))
+    final = need / b0
+    steps = int(np.clip(math.ceil(STEPS_TO_PEAK * final * (f_over_E / EPS_REF) / max(peak_at, 1e-12)), STEPS,
+                        MAX_STEPS))
     return final, steps
 
 
 def node_of(l_ch: float) -> float:
     """The l_ch grid node nearest to l_ch (simulate.LOG_LCH_STEP)."""
     return 10 ** (round(math.log10(l_ch) / LOG_LCH_STEP) * LOG_LCH_STEP)
+
+
+def _refit_anchored(problem, e, ctx, anchor, starts):
+    """Refit with the effect as an increment at the node `anchor`; while the refit's l_ch moves to another
+    node, re-anchor there and refit (at most 3 times)."""
+    for _ in range(3):
+        f = problem.fit(e, starts=starts, anchor=anchor)
+        moved = node_of(problem.l_ch(f["theta"]))
+        if abs(math.log10(moved / anchor)) < 1e-9:
+            break
+        anchor = moved
+        starts = [f["theta"]]
+    return f, anchor
 
 
 def _evaluate(problem: Problem, theta: dict, effect, anchor=None):
@@ -100,8 +116,12 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="normal", cache_dir=
     for spec in sorted({o.specimen for o in obs}):
         g = builder.geometry(ds.specimens[spec], ds.loading_for(spec), resolution)
         geoms[spec] = g
+        lo = {p.name: p.lo for p in mp.free}
+        hi = {p.name: p.hi for p in mp.free}
+        ft_min = lo.get("tensile_strength", start["tensile_strength"])
+        e_max = hi.get("young_modulus", start["young_modulus"])
         fc, steps = _final_control([o for o in obs if o.specimen == spec], g,
-                                   start["tensile_strength"] / start["young_modulus"])
+                                   start["tensile_strength"] / start["young_modulus"], ft_min / e_max)
         models[spec] = SpecimenModel(spec, builder, g, runner, fc, steps, density)
         g.run_control = {"steps": steps, "final_cmod_normalised": fc, "reference_E": E_REF,
                          "reference_peak_strain": EPS_REF}
@@ -123,6 +143,8 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="normal", cache_dir=
         f"({base['evaluations']} evaluations, {len(runner.log)} runs)")
 
     base_lch = problem.l_ch(base["theta"])
+    start_free = {p.name: p.start for p in mp.free}
+    start_lch = problem.l_ch(start_free)
     chosen = [e for e in effects_mod.EFFECTS if only_effects is None or e.name in only_effects]
 
     def try_effect(e):
@@ -130,19 +152,20 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="normal", cache_dir=
         if not ok:
             return {"name": e.name, "available": False, "reason": why, "signature": e.signature}
         try:
-            # from the base fit with the effect switched off (never worse than the base model) and from the
-            # base fit with the effect's own start
-            # The effect enters as an increment at an l_ch node (simulate.SpecimenModel.curve): first at the
-            # base fit's, then, while the refit moves l_ch to another node, at the refit's (at most 3 times)
-            anchor = node_of(base_lch)
-            starts = [{**base["theta"], **e.neutral(ctx)}]
-            for _ in range(3):
-                f = problem.fit(e, starts=starts, anchor=anchor)
-                moved = node_of(problem.l_ch(f["theta"]))
-                if abs(math.log10(moved / anchor)) < 1e-9:
-                    break
-                anchor = moved
-                starts = [f["theta"], {**base["theta"], **e.neutral(ctx)}]
+            # The effect enters as an increment at an l_ch node (simulate.SpecimenModel.curve). Two first
+            # anchors: the base fit's node and the node of the dataset's starting values (a strong effect can
+            # pull the base fit's l_ch far from the truth, and the increment is then computed at the wrong
+            # brittleness); each refit starts with the effect switched off; the lower calibration objective
+            # is kept.
+            f, anchor = None, None
+            tried = []
+            for a0, st0 in ((node_of(base_lch), base["theta"]), (node_of(start_lch), start_free)):
+                if any(abs(math.log10(a0 / t)) < 1e-9 for t in tried):
+                    continue
+                tried.append(a0)
+                fa, aa = _refit_anchored(problem, e, ctx, a0, [{**st0, **e.neutral(ctx)}])
+                if f is None or fa["objective"] < f["objective"]:
+                    f, anchor = fa, aa
         except FeatureMissing as fm:
             return {"name": e.name, "available": False, "signature": e.signature,
                     "reason": f"this ldem binary lacks the feature: {fm}"}
