@@ -749,7 +749,8 @@ void read_material(const TableReader& top, CaseSpec& spec) {
       "peak_strain | failure_factor | flaw_size");
   t.allow({"law", "young_modulus", "poisson_ratio", "density", "fracture_energy", "peak_strain",
            "failure_factor", "flaw_size", "ultimate_strain", "ultimate_ratio", "softening",
-           "kink_stress_ratio", "kink_strain_fraction", "position_jitter", "jitter_seed"});
+           "kink_stress_ratio", "kink_strain_fraction", "rate_dependence", "position_jitter",
+           "jitter_seed"});
   MaterialSpec& m = spec.material;
   {
     const Names laws{"rocha_bilinear"};
@@ -829,6 +830,21 @@ void read_material(const TableReader& top, CaseSpec& spec) {
   m.kink_strain_fraction = t.number_or("kink_strain_fraction", m.kink_strain_fraction);
   t.check(m.kink_strain_fraction > 0.0 && m.kink_strain_fraction < 1.0, "kink_strain_fraction",
           "is out of range: the kink's position in the softening range must lie in (0, 1)");
+
+  if (const auto rd = t.table("rate_dependence",
+                              "a table { strain_rate, reference_strain_rate, "
+                              "exponent }")) {
+    rd->allow({"strain_rate", "reference_strain_rate", "exponent"});
+    m.strain_rate = rd->number("strain_rate", "the test's nominal strain rate [1/s]");
+    require_positive(*rd, "strain_rate", m.strain_rate, "the nominal strain rate [1/s]");
+    m.reference_strain_rate =
+        rd->number("reference_strain_rate", "ε̇_0 of DIF = 1 + (ε̇/ε̇_0)^n [1/s]");
+    require_positive(*rd, "reference_strain_rate", m.reference_strain_rate,
+                     "the reference strain rate [1/s]");
+    m.rate_exponent = rd->number("exponent", "n of DIF = 1 + (ε̇/ε̇_0)^n");
+    rd->check(m.rate_exponent > 0.0 && m.rate_exponent <= 10.0, "exponent",
+              "is out of range: the exponent n must lie in (0, 10]");
+  }
 
   m.position_jitter = t.number_or("position_jitter", 0.0);
   t.check(m.position_jitter >= 0.0 && m.position_jitter < 0.5, "position_jitter",

@@ -185,6 +185,7 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
   const auto& X = net.nodes;
 
   // The material of a bar, from the fields at its midpoint.
+  const double rate_factor = dynamic_increase_factor(mat);
   auto material_at = [&](double mx, double my, double mz) {
     BarMaterial m;
     m.young_modulus = f.young.at(mx, my, mz);
@@ -195,6 +196,13 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
     if (f.has_flaw) m.failure_factor = 1.0 / std::sqrt(f.flaw.at(mx, my, mz));
     if (f.has_ultimate) m.ultimate_strain = f.ultimate.at(mx, my, mz);
     if (f.has_ratio) m.ultimate_ratio = f.ratio.at(mx, my, mz);
+    if (rate_factor != 1.0) {
+      // Rate-dependent strength and toughness at the test's nominal strain rate (lattice_spec.hpp):
+      // ε_p × DIF, G_f × DIF², so k_r = ε_r/ε_p stays what the calibration admitted.
+      m.fracture_energy *= rate_factor * rate_factor;
+      if (f.has_peak) m.peak_strain *= rate_factor;  // R_f·√G_f scales by DIF by itself
+      if (f.has_ultimate) m.ultimate_strain *= rate_factor;
+    }
     return m;
   };
   auto add_bar = [&](std::uint32_t a, std::uint32_t b, BarKind kind, double weight) {

@@ -1,4 +1,5 @@
 #pragma once
+#include <cmath>
 // What the cubic-lattice front end is asked to build: a box of modules, minus cut-outs, with
 // notches, symmetry planes and named node sets.  Plain data, filled by io/case_file.cpp.
 #include <array>
@@ -57,10 +58,25 @@ struct MaterialSpec {
   bool bilinear_softening = false;
   double kink_stress_ratio = 1.0 / 3.0;     // ψ
   double kink_strain_fraction = 2.0 / 9.0;  // r
+  // Rate-dependent strength and fracture energy (off when strain_rate = 0): at the test's nominal
+  // strain rate ε̇ the dynamic increase factor DIF = 1 + (ε̇/ε̇_0)^n multiplies the bars' peak
+  // strain (strength) and DIF² their fracture energy, the power law of the CEB-FIP Model Code
+  // 2010 §5.1.11 form fitted to rock and concrete data (e.g. Zhang & Zhao 2014, Rock Mech Rock
+  // Eng 47:1411).  G_f × DIF² keeps k_r: the softening's brittleness, checked at build, does not
+  // change with rate (measured G_f of rocks rises at least as fast as the strength).  This acts
+  // at the specimen level, through the nominal rate, not through each bar's own strain rate.
+  double strain_rate = 0.0;            // ε̇ [1/s] of the test; 0 = no rate effect
+  double reference_strain_rate = 1.0;  // ε̇_0 [1/s]
+  double rate_exponent = 1.0;          // n
   // Seeded random perturbation of node positions, as a fraction of Lc (0 = none).
   double position_jitter = 0.0;
   std::uint64_t jitter_seed = 0;
 };
+
+inline double dynamic_increase_factor(const MaterialSpec& m) {
+  if (!(m.strain_rate > 0.0)) return 1.0;
+  return 1.0 + std::pow(m.strain_rate / m.reference_strain_rate, m.rate_exponent);
+}
 
 struct LatticeSpec {
   double spacing = 0.0;                 // Lc [m]
