@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -44,6 +45,10 @@ struct QuasiStaticSolver::Impl {
   CheckedLLT check;
   std::vector<std::size_t> changed;  // scratch: bars whose secant ratio changed
   std::vector<double> old_factor;
+  // Anderson acceleration of the secant iteration (see solve_to): the iterate is the softening
+  // excess h = max(0, ε_max − ε_p)/ε_p of every bar, with the last kAndersonDepth differences.
+  std::vector<double> h_in, h_out, f_prev, g_mix_prev;
+  std::vector<std::vector<double>> df, dg;
   // Iteration state.
   std::vector<double> factor;  // secant ratio of each bar in the current solve
   std::vector<double> trial_history;
@@ -57,6 +62,13 @@ struct QuasiStaticSolver::Impl {
 };
 
 namespace {
+
+// Anderson mixing depth (Walker & Ni 2011, SIAM J. Numer. Anal. 49:1715, "Anderson acceleration
+// for fixed-point iterations", Type II).  The secant iteration converges linearly, with a
+// contraction near 0.95 per iteration where the crack grows (measured on cases/06), so most of
+// the cost sits in a few hundred iterations of a geometric tail; mixing the last 3 iterates
+// removes most of it.
+constexpr int kAndersonDepth = 3;
 
 int dof_of(std::uint32_t node, int component) {
   return 3 * static_cast<int>(node) + component;
@@ -429,6 +441,19 @@ bool QuasiStaticSolver::solve_to(double target, int& iterations, double& residua
     return ok != 0 && m.cc.status == CHOLMOD_OK;
   };
   refactorise();
+  // Anderson state: the excess h that built the current factor.
+  auto excess = [&](std::size_t b, double history) {
+    const double ep = bars.peak_strain[b];
+    return history > ep ? (history - ep) / ep : 0.0;
+  };
+  m.h_in.resize(m.bars);
+  m.h_out.resize(m.bars);
+  m.f_prev.assign(m.bars, 0.0);
+  m.g_mix_prev.assign(m.bars, 0.0);
+  for (std::size_t b = 0; b < m.bars; ++b) m.h_in[b] = excess(b, m.trial_history[b]);
+  m.df.clear();
+  m.dg.clear();
+  double best_residual = std::numeric_limits<double>::infinity();
   cholmod_dense* rhs_dense =
       cholmod_allocate_dense(static_cast<std::size_t>(m.kff.rows()), 1,
                              static_cast<std::size_t>(m.kff.rows()), CHOLMOD_REAL, &m.cc);
@@ -522,6 +547,89 @@ bool QuasiStaticSolver::solve_to(double target, int& iterations, double& residua
     }
     residual = f2 > 0.0 ? std::sqrt(r2 / f2) : std::sqrt(r2);
     if (residual <= settings_.tolerance || change == 0.0) return true;
+    // Anderson step on the softening excess: g = G(h_in) (this iteration's trial history),
+    // f = g − h_in; the next iterate mixes the last differences so that the linearised residual
+    // is smallest.  Reset to the plain iteration when the residual grows (a branch switch).
+    if (residual > 2.0 * best_residual) {
+      m.df.clear();
+      m.dg.clear();
+    }
+    best_residual = std::min(best_residual, residual);
+    const bool first = it == 0 || (m.df.empty() && m.dg.empty() && residual > 2.0 * best_residual);
+    for (std::size_t b = 0; b < m.bars; ++b) m.h_out[b] = excess(b, m.trial_history[b]);
+    if (!first && it > 0) {
+      std::vector<double> dfk(m.bars), dgk(m.bars);
+      for (std::size_t b = 0; b < m.bars; ++b) {
+        const double f = m.h_out[b] - m.h_in[b];
+        dfk[b] = f - m.f_prev[b];
+        dgk[b] = m.h_out[b] - m.g_mix_prev[b];
+      }
+      m.df.push_back(std::move(dfk));
+      m.dg.push_back(std::move(dgk));
+      if (static_cast<int>(m.df.size()) > kAndersonDepth) {
+        m.df.erase(m.df.begin());
+        m.dg.erase(m.dg.begin());
+      }
+    }
+    for (std::size_t b = 0; b < m.bars; ++b) {
+      m.f_prev[b] = m.h_out[b] - m.h_in[b];
+      m.g_mix_prev[b] = m.h_out[b];
+    }
+    std::vector<double>& h_next = m.h_in;
+    h_next = m.h_out;
+    const std::size_t depth = m.df.size();
+    if (depth > 0) {
+      // Normal equations (ΔFᵀΔF + δI) γ = ΔFᵀ f, δ a relative 1e-10 of the diagonal.
+      double a[kAndersonDepth][kAndersonDepth] = {}, r[kAndersonDepth] = {};
+      for (std::size_t i = 0; i < depth; ++i) {
+        for (std::size_t j = 0; j <= i; ++j) {
+          double sum = 0.0;
+          for (std::size_t b = 0; b < m.bars; ++b) sum += m.df[i][b] * m.df[j][b];
+          a[i][j] = a[j][i] = sum;
+        }
+        double sum = 0.0;
+        for (std::size_t b = 0; b < m.bars; ++b) sum += m.df[i][b] * m.f_prev[b];
+        r[i] = sum;
+      }
+      for (std::size_t i = 0; i < depth; ++i) a[i][i] *= 1.0 + 1e-10;
+      // Gaussian elimination without pivoting on the SPD system.
+      double gamma[kAndersonDepth] = {};
+      bool ok = true;
+      for (std::size_t i = 0; i < depth && ok; ++i) {
+        if (!(a[i][i] > 0.0)) {
+          ok = false;
+          break;
+        }
+        for (std::size_t j = i + 1; j < depth; ++j) {
+          const double q = a[j][i] / a[i][i];
+          for (std::size_t k2 = i; k2 < depth; ++k2) a[j][k2] -= q * a[i][k2];
+          r[j] -= q * r[i];
+        }
+      }
+      if (ok) {
+        for (std::size_t i = depth; i-- > 0;) {
+          double sum = r[i];
+          for (std::size_t j = i + 1; j < depth; ++j) sum -= a[i][j] * gamma[j];
+          gamma[i] = sum / a[i][i];
+        }
+        for (std::size_t b = 0; b < m.bars; ++b) {
+          double h = m.h_out[b];
+          for (std::size_t i = 0; i < depth; ++i) h -= gamma[i] * m.dg[i][b];
+          // Never less softening than the plain iterate: the secant iteration climbs towards
+          // the stable equilibrium, and an extrapolation that retreats from it converges to the
+          // unstable one with less damage (measured on cases/06: 224 N instead of the explicit
+          // run's 97 N at CMOD 0.15 mm).
+          h_next[b] = std::max(h, m.h_out[b]);
+        }
+      }
+    }
+    // Secant ratios of the next solve from the mixed iterate (compression: full EA).
+    for (std::size_t b = 0; b < m.bars; ++b) {
+      if (m.strain[b] <= 0.0) continue;
+      const double ep = bars.peak_strain[b];
+      const double history = h_next[b] > 0.0 ? ep * (1.0 + h_next[b]) : m.trial_history[b];
+      m.factor[b] = std::max(bars.law(b).integrity(history), kResidualStiffness);
+    }
     // Bring the factor to the new secant ratios: refactorise every 25 iterations (bounds the
     // round-off of repeated modifications), otherwise update/downdate the changed bars.
     m.changed.clear();

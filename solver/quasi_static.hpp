@@ -15,7 +15,9 @@
 // With an opening across a crack as c (a CMOD), the softening branch is followed past the peak
 // even where the load-point deflection snaps back.
 //
-// Equilibrium by secant iteration (the classical scheme for damage models, e.g. Rots 1988 §3):
+// Equilibrium by secant iteration (the classical scheme for damage models, e.g. Rots 1988 §3),
+// accelerated by Anderson mixing of the bars' softening (never below the plain iterate, which
+// climbs towards the stable equilibrium):
 // with the bars' secant stiffnesses frozen, the network is linear, u = λ·u₁ with K_s u₁ = pattern,
 // and λ = c_target / c(u₁) exactly.  The strains of u update the trial history
 // ε_max = max(ε_max,committed, ε) and with it the secant stiffness (compression always carries the
@@ -48,11 +50,12 @@ namespace ldem {
 
 struct QuasiStaticSettings {
   int steps = 100;  // equal increments of the control value
-  // Secant iterations per step.  A step still out of balance after them is accepted and
-  // reported (QuasiStaticStep::converged, residual): where a bar snaps (a local instability the
-  // control cannot hold) the fixed point runs away slowly and the cascade finishes over the
-  // following steps; on cases/06 accepting after 100 iterations changes the curve by < 0.1%
-  // against iterating to 1e-4 with up to 64 sub-increments (measured).
+  // Secant iterations per step (Anderson-accelerated, quasi_static.cpp).  A step still out of
+  // balance after them is accepted and reported (QuasiStaticStep::converged, residual): where a
+  // bar snaps (a local instability the control cannot hold) the fixed point runs away slowly and
+  // the cascade finishes over the following steps.  On cases/06 (100 steps) 3 steps are accepted
+  // so, and the curve stays within 2% RMS of slow explicit loading
+  // (validation/quasi_static/compare_explicit.py).
   int max_iterations = 100;
   double tolerance = 1e-4;  // relative out-of-balance force at convergence
   int max_halvings = 0;     // an unconverged increment may be split in two, at most this deep
