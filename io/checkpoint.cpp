@@ -16,7 +16,7 @@ namespace {
 
 constexpr const char* kFileName = "checkpoint.h5";
 constexpr const char* kFormat = "ldem checkpoint";
-constexpr double kFormatVersion = 1.0;
+constexpr double kFormatVersion = 2.0;  // 2: particle rotations, bond modes, contacts
 
 // Best effort: push a file (or directory) to stable storage.
 void sync_path(const std::filesystem::path& p, bool directory) {
@@ -47,6 +47,26 @@ constexpr Column kColumns[] = {
     {"bar_length", &State::bar_length, Group::bar},
     {"slab_work", &State::slab_work, Group::free},
     {"break_time", &State::break_time, Group::bar},
+    // Particles only (empty for the lattice, hence `free`).
+    {"wx", &State::wx, Group::free},
+    {"wy", &State::wy, Group::free},
+    {"wz", &State::wz, Group::free},
+    {"qw", &State::qw, Group::free},
+    {"qx", &State::qx, Group::free},
+    {"qy", &State::qy, Group::free},
+    {"qz", &State::qz, Group::free},
+    {"bond_dissipation", &State::bond_dissipation, Group::free},
+    {"contact_sx", &State::contact_sx, Group::free},
+    {"contact_sy", &State::contact_sy, Group::free},
+    {"contact_sz", &State::contact_sz, Group::free},
+};
+// Integer columns.
+struct KeyColumn {
+  const char* name;
+  std::vector<std::uint64_t> State::*member;
+};
+constexpr KeyColumn kKeyColumns[] = {
+    {"contact_key", &State::contact_key},
 };
 struct Integral {
   const char* name;
@@ -57,6 +77,9 @@ constexpr Integral kIntegrals[] = {
     {"damping", &EnergyIntegrals::damping},
     {"damping_power", &EnergyIntegrals::damping_power},
     {"max_external_work", &EnergyIntegrals::max_external_work},
+    {"rotational_damping", &EnergyIntegrals::rotational_damping},
+    {"rotational_damping_power", &EnergyIntegrals::rotational_damping_power},
+    {"friction", &EnergyIntegrals::friction},
 };
 
 // Every member of State is listed above (plus step and time): one added to State must be added
@@ -65,6 +88,7 @@ static_assert(sizeof(EnergyIntegrals) == std::size(kIntegrals) * sizeof(double),
               "EnergyIntegrals changed: add the new member to kIntegrals in io/checkpoint.cpp");
 static_assert(sizeof(State) == sizeof(std::int64_t) + sizeof(double) +
                                    std::size(kColumns) * sizeof(std::vector<double>) +
+                                   std::size(kKeyColumns) * sizeof(std::vector<std::uint64_t>) +
                                    sizeof(EnergyIntegrals),
               "State changed: add the new member to kColumns in io/checkpoint.cpp");
 
@@ -103,6 +127,9 @@ void write_checkpoint(const std::filesystem::path& dir, const Checkpoint& c) {
     f.write_scalar("/state/step", s.step);
     f.write_scalar("/state/time", s.time);
     for (const auto& col : kColumns) f.write("/state/" + std::string(col.name), s.*col.member);
+    for (const auto& col : kKeyColumns) {
+      f.write("/state/" + std::string(col.name), s.*col.member);
+    }
     for (const auto& i : kIntegrals) {
       f.write_scalar("/state/integrals/" + std::string(i.name), s.integrals.*i.member);
     }
@@ -144,6 +171,9 @@ Checkpoint read_checkpoint(const std::filesystem::path& dir) {
     s.time = f.read_scalar<double>("/state/time");
     for (const auto& col : kColumns) {
       s.*col.member = f.read<double>("/state/" + std::string(col.name));
+    }
+    for (const auto& col : kKeyColumns) {
+      s.*col.member = f.read<std::uint64_t>("/state/" + std::string(col.name));
     }
     if (const std::string why = inconsistency(s); !why.empty()) throw std::runtime_error(why);
     for (const auto& i : kIntegrals) {

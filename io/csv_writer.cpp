@@ -128,14 +128,31 @@ void CsvSeries::close() {
   if (rc != 0) fail("close", path_);
 }
 
-const std::vector<std::string>& energy_columns() {
-  static const std::vector<std::string> columns{
+const std::vector<std::string>& energy_columns(bool particles) {
+  static const std::vector<std::string> lattice{
       "time", "external_work", "kinetic", "elastic", "damping", "fracture", "balance_error"};
-  return columns;
+  // Particle runs add their terms at the end, so readers of the lattice columns keep them.
+  static const std::vector<std::string> with_particles = [] {
+    std::vector<std::string> c = lattice;
+    for (const char* name :
+         {"rotational_kinetic", "elastic_shear", "elastic_bending", "elastic_twist",
+          "contact_elastic", "rotational_damping", "friction", "fracture_modes"}) {
+      c.emplace_back(name);
+    }
+    return c;
+  }();
+  return particles ? with_particles : lattice;
 }
 
-std::vector<double> energy_row(const EnergyLedger& e) {
-  return {e.time, e.external_work, e.kinetic, e.elastic, e.damping, e.fracture, e.balance_error()};
+std::vector<double> energy_row(const EnergyLedger& e, bool particles) {
+  std::vector<double> row{e.time,    e.external_work, e.kinetic,        e.elastic,
+                          e.damping, e.fracture,      e.balance_error()};
+  if (particles) {
+    row.insert(row.end(),
+               {e.rotational_kinetic, e.elastic_shear, e.elastic_bending, e.elastic_twist,
+                e.contact_elastic, e.rotational_damping, e.friction, e.fracture_modes});
+  }
+  return row;
 }
 
 std::vector<std::string> reaction_columns(const std::vector<std::string>& motion_names,

@@ -50,9 +50,11 @@ class CsvSeries {
 };
 
 // energy.csv: time,external_work,kinetic,elastic,damping,fracture,balance_error (also the
-// dataset names under /energy in results.h5).
-const std::vector<std::string>& energy_columns();
-std::vector<double> energy_row(const EnergyLedger& e);
+// dataset names under /energy in results.h5); particle runs add rotational_kinetic,
+// elastic_shear, elastic_bending, elastic_twist, contact_elastic, rotational_damping, friction,
+// fracture_modes at the end.
+const std::vector<std::string>& energy_columns(bool particles = false);
+std::vector<double> energy_row(const EnergyLedger& e, bool particles = false);
 
 // reactions.csv: time, then per prescribed motion `<label>_force,<label>_displacement`, then per
 // probe `<probe>_ux,<probe>_uy,<probe>_uz`.  Motion labels are "<set>_<comp>" (e.g. "top_y"),

@@ -116,4 +116,23 @@ ParticleModel build_particle_model(const Packing& packing, const ParticleMateria
   return m;
 }
 
+RotationalModel rotational_model(const ParticleModel& m, const ContactLaw& contact,
+                                 std::vector<RigidWall> walls) {
+  RotationalModel r;
+  r.dimension = m.dimension;
+  r.radius = m.radius;
+  r.inertia = m.moment_of_inertia;
+  r.shear_stiffness = m.shear_stiffness;
+  r.bending_stiffness = m.bending_stiffness;
+  r.twist_stiffness = m.twist_stiffness;
+  r.bond_area = m.bond_area;
+  r.polar_moment = m.polar_moment;
+  r.bond_radius = m.bond_radius;
+  r.cohesion = m.cohesion;
+  r.friction_tangent = m.friction_tangent;
+  r.contact = contact;
+  r.walls = std::move(walls);
+  return r;
+}
+
 }  // namespace ldem

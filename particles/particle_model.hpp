@@ -14,6 +14,7 @@
 
 #include "../constitutive/parallel_bond.hpp"
 #include "../network/network.hpp"
+#include "../solver/particle_dynamics.hpp"
 #include "packing.hpp"
 
 namespace ldem {
@@ -52,5 +53,11 @@ struct ParticleModel {
 // Throws std::invalid_argument for a bad material and for bonds that would snap back (how many,
 // the longest such bond and the length limit).
 ParticleModel build_particle_model(const Packing& packing, const ParticleMaterial& material);
+
+// The rotational part the Simulation needs (solver/particle_dynamics.hpp): radii, inertia and the
+// bond modes of `m`, with the given contact law and walls.  Contact E and ν (for Hertz) default to
+// nothing: set them on the result.
+RotationalModel rotational_model(const ParticleModel& m, const ContactLaw& contact,
+                                 std::vector<RigidWall> walls = {});
 
 }  // namespace ldem

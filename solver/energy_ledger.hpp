@@ -9,7 +9,13 @@
 //   damping        D_d = ∫ Σ D_f·m·|v|² dt, in the form exact for the scheme (simulation.cpp).
 //   fracture       D_f = Σ_bars (work done on the bar − what it stores) (pure function of state,
 //                  RochaBilinear::dissipated_energy).
-//   balance_error  W − (T + U + D_d + D_f).
+//   balance_error  W − (T + U + D_d + D_f) with, for particles (zero for the lattice):
+//   rotational_kinetic  ½·ω_{n−1/2}·I·ω_{n+1/2} (the form that closes for the scheme, like T),
+//   elastic_shear/bending/twist  the bond modes' stored energy, contact_elastic the contacts'
+//                  (normal + tangential spring), rotational_damping like damping,
+//   friction       the Coulomb work of the contacts (running sum),
+//   fracture       then also includes fracture_modes, what the bond modes released.
+//   Walls do external work: Σ ∫ F_wall·dp over every wall, trapezoidal like the reactions.
 #include <algorithm>
 #include <cmath>
 
@@ -21,6 +27,10 @@ struct EnergyIntegrals {
   double damping = 0.0;
   double damping_power = 0.0;      // v_{n+1/2}·M·v_n of the last step (damping integral)
   double max_external_work = 0.0;  // largest |W| so far, the scale of the relative error
+  // Particles only.
+  double rotational_damping = 0.0;
+  double rotational_damping_power = 0.0;  // ω_{n+1/2}·I·ω_n of the last step
+  double friction = 0.0;
 };
 
 struct EnergyLedger {
@@ -35,9 +45,18 @@ struct EnergyLedger {
   // numerical dissipation when bars snap within a few steps; both are reported.
   double fracture_law = 0.0;
   double max_external_work = 0.0;
+  // Particles only (0 for the lattice; added last, so the lattice's sums are unchanged).
+  double rotational_kinetic = 0.0;
+  double elastic_shear = 0.0, elastic_bending = 0.0, elastic_twist = 0.0;
+  double contact_elastic = 0.0;
+  double rotational_damping = 0.0;
+  double friction = 0.0;
+  double fracture_modes = 0.0;  // part of `fracture` released by shear, bending and twist
 
   [[nodiscard]] double balance_error() const {
-    return external_work - (kinetic + elastic + damping + fracture);
+    return external_work -
+           (kinetic + elastic + damping + fracture + rotational_kinetic + elastic_shear +
+            elastic_bending + elastic_twist + contact_elastic + rotational_damping + friction);
   }
   // Relative to the largest external work so far (0 before any work is done).
   [[nodiscard]] double relative_balance_error() const {

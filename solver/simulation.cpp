@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "particle_run.hpp"
 #include "time_step.hpp"
 
 namespace ldem {
@@ -25,8 +26,9 @@ const char* axis_name(int c) {
 
 Simulation::Simulation(const Network& net, SolverSettings settings,
                        std::vector<PrescribedMotion> motions, std::vector<AppliedForce> forces,
-                       std::vector<Probe> probes, int threads)
+                       std::vector<Probe> probes, int threads, const RotationalModel* rotational)
     : net_(net),
+      rot_(rotational),
       settings_(settings),
       motions_(std::move(motions)),
       forces_(std::move(forces)),
@@ -65,7 +67,20 @@ Simulation::Simulation(const Network& net, SolverSettings settings,
   }
   if (!(settings_.damping >= 0.0)) throw std::invalid_argument("solver.damping must be >= 0");
 
-  const CriticalStep cs = ldem::critical_time_step(net, settings_.damping);
+  CriticalStep cs;
+  if (rot_) {
+    // Rotations and contacts stiffen the particle system beyond its bars: a safe bound
+    // (particle_dynamics.hpp) instead of the bars' power iteration.
+    if (rot_->inertia.size() != n) {
+      throw std::invalid_argument("rotational model: inertia does not match the node count");
+    }
+    cs.omega_max = particle_omega_bound(net.bars.node_a, net.bars.node_b, net.bars.stiffness,
+                                        net.bars.rest_length, net.nodes.mass, *rot_);
+    const double xi = settings_.damping / (2.0 * cs.omega_max);
+    cs.time_step = 2.0 / cs.omega_max * (std::sqrt(1.0 + xi * xi) - xi);
+  } else {
+    cs = ldem::critical_time_step(net, settings_.damping);
+  }
   dt_crit_ = cs.time_step;
   if (settings_.time_step > 0.0) {
     if (settings_.time_step > dt_crit_) {
@@ -102,6 +117,7 @@ Simulation::Simulation(const Network& net, SolverSettings settings,
   std::size_t dofs = 0;
   for (const auto& m : motions_) dofs += m.nodes.size();
   for (const auto& f : forces_) dofs += f.nodes.size();
+  if (rot_) dofs += 3 * rot_->walls.size();  // the force of each wall on the specimen
   state_.boundary_force.assign(dofs, 0.0);
   boundary_force_now_.assign(dofs, 0.0);
 
@@ -128,7 +144,14 @@ Simulation::Simulation(const Network& net, SolverSettings settings,
   block_bad_.assign(blocks, 0);
   reading_.reaction.assign(motions_.size(), 0.0);
   reading_.displacement.assign(motions_.size() + 3 * probes_.size(), 0.0);
+  if (rot_) {
+    setup_particles();
+    reading_.wall_force.assign(rot_->walls.size(), 0.0);
+    reading_.wall_displacement.assign(rot_->walls.size(), 0.0);
+  }
 }
+
+Simulation::~Simulation() = default;
 
 void Simulation::load_state(State s) {
   if (s.x.size() != state_.x.size() || s.vx.size() != state_.vx.size() ||
@@ -137,11 +160,16 @@ void Simulation::load_state(State s) {
       s.boundary_force.size() != state_.boundary_force.size() ||
       s.bar_force.size() != state_.bar_force.size() ||
       s.bar_length.size() != state_.bar_length.size() ||
-      s.slab_work.size() != state_.slab_work.size()) {
+      s.slab_work.size() != state_.slab_work.size() || s.wx.size() != state_.wx.size() ||
+      s.qw.size() != state_.qw.size() ||
+      s.bond_dissipation.size() != state_.bond_dissipation.size() ||
+      s.contact_sx.size() != s.contact_key.size()) {
     throw std::invalid_argument(
         "checkpoint does not match the model (node, bar or boundary count)");
   }
   state_ = std::move(s);
+  // The neighbour list is scratch: rebuilt at the loaded positions, springs taken by key.
+  if (rot_ && rot_->contacts) rebuild_neighbours();
 }
 
 // The hot loop.  For every bar of one slab, in stored order: current length from the updated
@@ -276,7 +304,43 @@ bool Simulation::advance(bool record, bool commit) {
 
   // The bar states (ε_max, last force and length) advance only when the step is committed:
   // measure() leaves the state exactly as it was.
-  if (commit) {
+  if (rot_) {
+    if (rot_->contacts) {
+      // The list holds every touching pair while no particle has moved half the skin (and no
+      // wall the rest of it) since it was built.
+      const ParticleRun& p = *prun_;
+      double moved2 = 0.0;
+      for (std::size_t i = 0; i < n; ++i) {
+        const double dx = state_.x[i] - p.build_x[i], dy = state_.y[i] - p.build_y[i],
+                     dz = state_.z[i] - p.build_z[i];
+        moved2 = std::max(moved2, dx * dx + dy * dy + dz * dz);
+      }
+      double wall_moved = 0.0;
+      for (std::size_t w = 0; w < rot_->walls.size(); ++w) {
+        const RigidWall& wall = rot_->walls[w];
+        const double speed =
+            std::sqrt(wall.velocity[0] * wall.velocity[0] + wall.velocity[1] * wall.velocity[1] +
+                      wall.velocity[2] * wall.velocity[2]);
+        const double travel = wall_travel(wall, t);
+        wall_moved = std::max(wall_moved, speed * std::abs(travel - p.build_wall_travel[w]));
+      }
+      const double moved = std::sqrt(moved2);
+      if (2.0 * moved >= p.skin || moved + wall_moved >= p.skin) rebuild_neighbours();
+    }
+    if (commit) {
+      if (record) {
+        bond_forces<true, true>();
+      } else {
+        bond_forces<false, true>();
+      }
+    } else {
+      bond_forces<true, false>();
+    }
+    std::size_t offset = 0;
+    for (const auto& m : motions_) offset += m.nodes.size();
+    for (const auto& f : forces_) offset += f.nodes.size();
+    contact_forces(record || !commit, commit, offset);
+  } else if (commit) {
     if (record) {
       bar_forces<true, true>();
     } else {
@@ -355,6 +419,18 @@ bool Simulation::advance(bool record, bool commit) {
   };
   for (const auto& m : motions_) add_work(m.nodes, m.component);
   for (const auto& f : forces_) add_work(f.nodes, f.component);
+  if (rot_) {
+    // Walls: ½(F_{n−1} + F_n)·(p_n − p_{n−1}), the force each exerts on the specimen.
+    for (const RigidWall& wall : rot_->walls) {
+      const double moved = wall_travel(wall, t) - wall_travel(wall, std::max(t - dt, 0.0));
+      for (int e = 0; e < 3; ++e) {
+        work +=
+            0.5 * (state_.boundary_force[k] + boundary_force_now_[k]) * moved * wall.velocity[e];
+        ++k;
+      }
+    }
+    advance_rotations(record, commit);
+  }
 
   // Gauge readings at t_n, before the positions move on to t_{n+1}.
   if (record) {
@@ -370,6 +446,21 @@ bool Simulation::advance(bool record, bool commit) {
         double sum = 0.0;
         for (std::uint32_t node : p.nodes) sum += pos[d][node] - ref[d][node];
         reading_.displacement[col++] = sum / static_cast<double>(p.nodes.size());
+      }
+    }
+    if (rot_) {
+      std::size_t kw = k - 3 * rot_->walls.size();
+      for (std::size_t w = 0; w < rot_->walls.size(); ++w) {
+        const RigidWall& wall = rot_->walls[w];
+        const double* nrm = wall.normal.data();
+        reading_.wall_force[w] = boundary_force_now_[kw] * nrm[0] +
+                                 boundary_force_now_[kw + 1] * nrm[1] +
+                                 boundary_force_now_[kw + 2] * nrm[2];
+        kw += 3;
+        const double travel = wall_travel(wall, t);
+        reading_.wall_displacement[w] =
+            travel *
+            (wall.velocity[0] * nrm[0] + wall.velocity[1] * nrm[1] + wall.velocity[2] * nrm[2]);
       }
     }
   }
@@ -422,9 +513,20 @@ bool Simulation::advance(bool record, bool commit) {
     new2 += block_new2_[blk];
     bad = bad || block_bad_[blk] != 0;
   }
+  if (rot_ && !std::isfinite(prun_->rot_new2)) bad = true;
   if (bad) {
     std::size_t first = 0;
     while (first < n && std::isfinite(vnx_[first] + vny_[first] + vnz_[first])) ++first;
+    if (first == n) first = 0;  // a non-finite spin: named by the node loop below
+    if (rot_) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (!std::isfinite(prun_->wnx[i] + prun_->wny[i] + prun_->wnz[i] + vnx_[i] + vny_[i] +
+                           vnz_[i])) {
+          first = i;
+          break;
+        }
+      }
+    }
     std::ostringstream msg;
     msg << "blow-up at step " << state_.step << " (t = " << t << " s, dt = " << dt
         << " s): non-finite velocity at node " << first << " (reference position "
@@ -442,6 +544,13 @@ bool Simulation::advance(bool record, bool commit) {
   // v_{n−1/2}·M·v_n from this one.
   integ.damping += booked * 0.5 * c * dt * (integ.damping_power + 0.5 * (old2 + cross));
   integ.damping_power = 0.5 * (cross + new2);  // v_{n+1/2}·M·v_n, for the next step
+  if (rot_) {
+    const ParticleRun& p = *prun_;
+    integ.rotational_damping +=
+        booked * 0.5 * c * dt * (integ.rotational_damping_power + 0.5 * (p.rot_old2 + p.rot_cross));
+    integ.rotational_damping_power = 0.5 * (p.rot_cross + p.rot_new2);
+    integ.friction += p.friction_step;
+  }
   integ.max_external_work = std::max(integ.max_external_work, std::abs(integ.external_work));
 
   if (record) {
@@ -462,6 +571,18 @@ bool Simulation::advance(bool record, bool commit) {
     ledger_.fracture_law = law_dissipation - initial_law_dissipation_;
     ledger_.damping = integ.damping;
     ledger_.max_external_work = integ.max_external_work;
+    if (rot_) {
+      const ParticleRun& p = *prun_;
+      ledger_.rotational_kinetic = 0.5 * p.rot_cross;
+      ledger_.elastic_shear = p.shear;
+      ledger_.elastic_bending = p.bending;
+      ledger_.elastic_twist = p.twist;
+      ledger_.contact_elastic = p.contact_energy;
+      ledger_.rotational_damping = integ.rotational_damping;
+      ledger_.friction = integ.friction;
+      ledger_.fracture_modes = p.modes;
+      ledger_.fracture += p.modes;
+    }
   }
   if (!commit) return true;
 
@@ -470,6 +591,11 @@ bool Simulation::advance(bool record, bool commit) {
   state_.vx.swap(vnx_);
   state_.vy.swap(vny_);
   state_.vz.swap(vnz_);
+  if (rot_) {
+    state_.wx.swap(prun_->wnx);
+    state_.wy.swap(prun_->wny);
+    state_.wz.swap(prun_->wnz);
+  }
   ++state_.step;
   state_.time = static_cast<double>(state_.step) * dt;
   return true;

@@ -9,6 +9,9 @@
 // Bar lengths and directions come from the current coordinates x_n (large displacements).
 // Prescribed components get the velocity their motion asks for; the reaction is the force that
 // produces it: R = m·(1 + D_f·Δt/2)·(v_prescribed − v_free)/Δt.
+//
+// Bonded particles add rotations, bond modes, contacts and walls (particle_dynamics.hpp): a
+// RotationalModel passed to the constructor; nullptr (the lattice) leaves every loop as it was.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -18,6 +21,7 @@
 #include "../network/network.hpp"
 #include "boundary.hpp"
 #include "energy_ledger.hpp"
+#include "particle_dynamics.hpp"
 #include "state.hpp"
 
 namespace ldem {
@@ -38,14 +42,24 @@ struct Reading {
   std::vector<double> reaction;      // per prescribed motion: Σ R over its nodes [N]
   std::vector<double> displacement;  // per prescribed motion its component's mean u, then
                                      // per probe the mean ux, uy, uz [m]
+  // Particles: per wall the normal force it exerts on the specimen, F·n [N], and its
+  // displacement along its normal, Δp·n [m] (both positive for a platen pushing in).
+  std::vector<double> wall_force, wall_displacement;
 };
+
+struct ParticleRun;  // the particle scratch and neighbour list (particle_dynamics.cpp)
 
 class Simulation {
  public:
   // Throws std::invalid_argument (message names the problem) for a time step above the critical
   // one, or an empty node set.
+  // `rotational` (kept by pointer, must outlive the Simulation): the particle part, or nullptr.
   Simulation(const Network& net, SolverSettings settings, std::vector<PrescribedMotion> motions,
-             std::vector<AppliedForce> forces, std::vector<Probe> probes, int threads);
+             std::vector<AppliedForce> forces, std::vector<Probe> probes, int threads,
+             const RotationalModel* rotational = nullptr);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
 
   // Advances one step, t_n → t_{n+1}.  With `record`, the ledger and the reading at t_n (the
   // start of the step) are computed on the way and kept (last_ledger, last_reading).  Returns
@@ -65,6 +79,12 @@ class Simulation {
   std::size_t scan_broken_bars();
 
   [[nodiscard]] const Network& network() const { return net_; }
+  [[nodiscard]] const RotationalModel* rotational() const { return rot_; }
+  // Particles: contacts in the neighbour list / touching at the last force evaluation, and how
+  // often the list was built.
+  [[nodiscard]] std::size_t contact_candidates() const;
+  [[nodiscard]] std::size_t active_contacts() const;
+  [[nodiscard]] std::size_t neighbour_list_builds() const;
   [[nodiscard]] const State& state() const { return state_; }
   // For restart: replace the state (sizes are checked).
   void load_state(State s);
@@ -82,7 +102,17 @@ class Simulation {
   bool advance(bool record, bool commit);
   template <bool kEnergy, bool kCommit>
   void bar_forces();  // F = F_applied − F_int(x_n) into f_; energies per slab when kEnergy
+  // Particles (particle_dynamics.cpp): bonds (normal bar + beam modes) into f_ and the moments,
+  // in the slab colouring; contacts and walls after, serially in key order.
+  void setup_particles();
+  template <bool kEnergy, bool kCommit>
+  void bond_forces();
+  void contact_forces(bool energy, bool commit, std::size_t wall_offset);
+  void rebuild_neighbours();
+  void advance_rotations(bool record, bool commit);
   const Network& net_;
+  const RotationalModel* rot_ = nullptr;
+  std::unique_ptr<ParticleRun> prun_;
   SolverSettings settings_;
   std::vector<PrescribedMotion> motions_;
   std::vector<AppliedForce> forces_;

@@ -31,6 +31,20 @@ struct State {
   std::vector<double> break_time;
   // Running integrals of the energy ledger.
   EnergyIntegrals integrals;
+
+  // --- Particles only (empty for the lattice; solver/particle_dynamics.hpp) -----------------
+  // Angular velocities ω_{n−1/2} [rad/s] (world frame) and orientations q_n (unit quaternion
+  // w, x, y, z relative to the reference orientation) of each particle.
+  std::vector<double> wx, wy, wz;
+  std::vector<double> qw, qx, qy, qz;
+  // Energy the shear, bending and twist modes of each bond released so far (secant softening
+  // with the normal integrity, and Mohr–Coulomb breaks) [J].
+  std::vector<double> bond_dissipation;
+  // Contacts of the neighbour list, by key (i·2³² + j for particles i < j, (N + w)·2³² + i for
+  // particle i on wall w), with the elastic tangential displacement ξ of each [m].  A restart
+  // rebuilds the list and takes the springs back by key: forces do not depend on the list.
+  std::vector<std::uint64_t> contact_key;
+  std::vector<double> contact_sx, contact_sy, contact_sz;
 };
 
 }  // namespace ldem

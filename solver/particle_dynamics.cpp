@@ -1,0 +1,643 @@
+// The particle part of the Simulation (see particle_dynamics.hpp): bond modes, contacts, walls,
+// rotations.  Member functions of Simulation, kept apart so the lattice path in simulation.cpp
+// reads as before.
+#include "particle_dynamics.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "../constitutive/parallel_bond.hpp"
+#include "../particles/cell_grid.hpp"
+#include "../particles/rotation.hpp"
+#include "particle_run.hpp"
+#include "simulation.hpp"
+
+namespace ldem {
+namespace {
+
+using V3 = std::array<double, 3>;
+using parallel_bond_detail::add;
+using parallel_bond_detail::cross;
+using parallel_bond_detail::dot;
+using parallel_bond_detail::scale;
+using parallel_bond_detail::sub;
+
+// Largest |eigenvalue| of the symmetric 2×2 [[a, b], [b, c]].
+double norm_sym2(double a, double b, double c) {
+  return 0.5 * std::abs(a + c) + std::sqrt(0.25 * (a - c) * (a - c) + b * b);
+}
+// Frobenius norm of a 2×2 (an upper bound of its spectral norm).
+double norm_frob2(double a, double b, double c, double d) {
+  return std::sqrt(a * a + b * b + c * c + d * d);
+}
+
+std::uint64_t pair_key(std::uint32_t i, std::uint32_t j) {
+  return (static_cast<std::uint64_t>(i) << 32) | j;
+}
+
+}  // namespace
+
+double particle_omega_bound(const std::vector<std::uint32_t>& node_a,
+                            const std::vector<std::uint32_t>& node_b,
+                            const std::vector<double>& bar_stiffness,
+                            const std::vector<double>& rest_length, const std::vector<double>& mass,
+                            const RotationalModel& model) {
+  // Block Gershgorin: λ_max(D K D) ≤ max_i Σ_j ‖(D K D)_ij‖₂ with D = diag(1/√m, 1/√I) per
+  // particle.  A beam of length L in its own frame is block diagonal: axial (k_n), twist (k_t)
+  // and two transverse (displacement, rotation) pairs with the Euler–Bernoulli matrices
+  //   K_ii = [[k_s, k_s L/2], [k_s L/2, k_s L²/3]],  K_ij = [[−k_s, k_s L/2], [−k_s L/2, k_s L²/6]]
+  // (k_s = 12EI/L³).  A contact is bounded the same way with k_n, k_t and lever arm r.
+  const std::size_t n = mass.size();
+  std::vector<double> row(n, 0.0);
+  // ‖D_i K_ii D_i‖ (+ ‖D_i K_ij D_j‖ unless the other end is rigid, mj = 0) of one beam.
+  const auto beam = [](double mi, double ii, double mj, double ij, double kn, double ks, double kt,
+                       double l) {
+    double self = std::max(kn / mi, kt / ii);
+    self = std::max(self,
+                    norm_sym2(ks / mi, 0.5 * ks * l / std::sqrt(mi * ii), ks * l * l / (3.0 * ii)));
+    if (mj == 0.0) return self;
+    const double smm = 1.0 / std::sqrt(mi * mj), sii = 1.0 / std::sqrt(ii * ij);
+    double off = std::max(kn * smm, kt * sii);
+    off = std::max(off, norm_frob2(ks * smm, 0.5 * ks * l / std::sqrt(mi * ij),
+                                   0.5 * ks * l / std::sqrt(ii * mj), ks * l * l / 6.0 * sii));
+    return self + off;
+  };
+  // Contact stiffness: the linear k_n, or the Hertz tangent 1.5·K·√δ at an overlap of 5% of the
+  // smaller radius (far beyond what the contacts of a loaded specimen reach).
+  const auto contact_kn = [&](double ri, double rj) {
+    const ContactLaw& c = model.contact;
+    if (c.normal_model == ContactLaw::Normal::linear) return c.normal_stiffness;
+    const double nu = model.contact_poisson_ratio;
+    const double e_star = rj > 0.0 ? model.contact_young_modulus / (2.0 * (1.0 - nu * nu))
+                                   : model.contact_young_modulus / (1.0 - nu * nu);
+    const double r_star = rj > 0.0 ? ri * rj / (ri + rj) : ri;
+    const double k = 4.0 / 3.0 * e_star * std::sqrt(r_star);
+    return 1.5 * k * std::sqrt(0.05 * std::min(ri, rj > 0.0 ? rj : ri));
+  };
+  std::vector<double> bonds(n, 0.0);
+  for (std::size_t b = 0; b < node_a.size(); ++b) {
+    const std::uint32_t i = node_a[b], j = node_b[b];
+    const double l = rest_length[b], kn = bar_stiffness[b] / l;
+    const double ks = model.shear_stiffness[b], kt = model.twist_stiffness[b];
+    row[i] += beam(mass[i], model.inertia[i], mass[j], model.inertia[j], kn, ks, kt, l);
+    row[j] += beam(mass[j], model.inertia[j], mass[i], model.inertia[i], kn, ks, kt, l);
+    bonds[i] += 1.0;
+    bonds[j] += 1.0;
+  }
+  if (model.contacts) {
+    // Each particle touching as many others as it has bonds, plus one (a broken bond's pair, a
+    // fragment or rattler arriving), each as light and small as the lightest particle, plus a
+    // wall.  The tangential spring with lever arm r, K_ii = kt·[[1, r], [r, r²]], is written as
+    // a beam with k_s = kt, L = 2r (k_s L/2 = kt·r; k_s L²/3 = (4/3) kt r², on the safe side).
+    std::uint32_t lightest = 0;
+    for (std::uint32_t i = 0; i < n; ++i) lightest = mass[i] < mass[lightest] ? i : lightest;
+    const double ml = mass[lightest], il = model.inertia[lightest], rl = model.radius[lightest];
+    const double kt = model.contact.tangential_stiffness;
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const double ri = model.radius[i];
+      row[i] += (bonds[i] + 1.0) *
+                beam(mass[i], model.inertia[i], ml, il, contact_kn(ri, rl), kt, 0.0, 2.0 * ri);
+      if (!model.walls.empty()) {
+        row[i] += beam(mass[i], model.inertia[i], 0.0, 0.0, contact_kn(ri, 0.0), kt, 0.0, 2.0 * ri);
+      }
+    }
+  }
+  double lambda = 0.0;
+  for (double r : row) lambda = std::max(lambda, r);
+  return std::sqrt(lambda);
+}
+
+void Simulation::setup_particles() {
+  const RotationalModel& rm = *rot_;
+  const std::size_t n = net_.nodes.size(), nb = net_.bars.size();
+  const auto check = [&](const std::vector<double>& v, std::size_t size, const char* what) {
+    if (v.size() != size) {
+      throw std::invalid_argument(std::string("rotational model: ") + what + " has " +
+                                  std::to_string(v.size()) + " values for " + std::to_string(size));
+    }
+  };
+  check(rm.radius, n, "radius");
+  check(rm.inertia, n, "inertia");
+  check(rm.shear_stiffness, nb, "shear_stiffness");
+  check(rm.bending_stiffness, nb, "bending_stiffness");
+  check(rm.twist_stiffness, nb, "twist_stiffness");
+  check(rm.bond_area, nb, "bond_area");
+  check(rm.polar_moment, nb, "polar_moment");
+  check(rm.bond_radius, nb, "bond_radius");
+  if (net_.first_mirror_bar() != nb) {
+    throw std::invalid_argument("rotational model: a particle network has no mirror bars");
+  }
+  if (rm.dimension != 2 && rm.dimension != 3) {
+    throw std::invalid_argument("rotational model: dimension must be 2 or 3");
+  }
+  prun_ = std::make_unique<ParticleRun>();
+  ParticleRun& p = *prun_;
+  p.inv_inertia.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(rm.inertia[i] > 0.0) || !(rm.radius[i] > 0.0)) {
+      throw std::invalid_argument("particle " + std::to_string(i) +
+                                  " has no moment of inertia or radius");
+    }
+    p.inv_inertia[i] = 1.0 / rm.inertia[i];
+    p.max_radius = std::max(p.max_radius, rm.radius[i]);
+  }
+  double min_radius = p.max_radius;
+  for (double r : rm.radius) min_radius = std::min(min_radius, r);
+  p.skin = rm.skin > 0.0 ? rm.skin : 0.5 * min_radius;
+  p.rotation.assign(9 * n, 0.0);
+  p.mx.assign(n, 0.0);
+  p.my.assign(n, 0.0);
+  p.mz.assign(n, 0.0);
+  p.wnx.assign(n, 0.0);
+  p.wny.assign(n, 0.0);
+  p.wnz.assign(n, 0.0);
+  p.n0x.resize(nb);
+  p.n0y.resize(nb);
+  p.n0z.resize(nb);
+  p.bond_of_pair.reserve(nb);
+  for (std::size_t b = 0; b < nb; ++b) {
+    const std::uint32_t i = net_.bars.node_a[b], j = net_.bars.node_b[b];
+    const double dx = net_.nodes.x[j] - net_.nodes.x[i], dy = net_.nodes.y[j] - net_.nodes.y[i],
+                 dz = net_.nodes.z[j] - net_.nodes.z[i];
+    const double l = std::sqrt(dx * dx + dy * dy + dz * dz);
+    p.n0x[b] = dx / l;
+    p.n0y[b] = dy / l;
+    p.n0z[b] = dz / l;
+    p.bond_of_pair.emplace_back(pair_key(std::min(i, j), std::max(i, j)),
+                                static_cast<std::uint32_t>(b));
+  }
+  std::sort(p.bond_of_pair.begin(), p.bond_of_pair.end());
+  const std::size_t slabs = net_.bars.slab_count() + 1;
+  p.slab_shear.assign(slabs, 0.0);
+  p.slab_bending.assign(slabs, 0.0);
+  p.slab_twist.assign(slabs, 0.0);
+  p.slab_modes.assign(slabs, 0.0);
+  p.build_wall_travel.assign(rm.walls.size(), 0.0);
+  for (const RigidWall& w : rm.walls) {
+    const double len = std::sqrt(dot(w.normal, w.normal));
+    if (!(std::abs(len - 1.0) < 1e-9)) {
+      throw std::invalid_argument("wall '" + w.name + "': the normal must be a unit vector");
+    }
+  }
+
+  state_.wx.assign(n, 0.0);
+  state_.wy.assign(n, 0.0);
+  state_.wz.assign(n, 0.0);
+  state_.qw.assign(n, 1.0);
+  state_.qx.assign(n, 0.0);
+  state_.qy.assign(n, 0.0);
+  state_.qz.assign(n, 0.0);
+  state_.bond_dissipation.assign(nb, 0.0);
+  state_.contact_key.clear();
+  state_.contact_sx.clear();
+  state_.contact_sy.clear();
+  state_.contact_sz.clear();
+  if (rm.contacts) rebuild_neighbours();
+}
+
+// The neighbour list: every pair closer than the skin and every particle closer than the skin
+// to a wall, at the current positions, sorted by key; springs carried over by key.
+void Simulation::rebuild_neighbours() {
+  const RotationalModel& rm = *rot_;
+  ParticleRun& p = *prun_;
+  const std::size_t n = net_.nodes.size();
+  const double* x = state_.x.data();
+  const double* y = state_.y.data();
+  const double* z = state_.z.data();
+  std::array<double, 3> lo{x[0], y[0], z[0]}, hi = lo;
+  for (std::size_t i = 0; i < n; ++i) {
+    lo = {std::min(lo[0], x[i]), std::min(lo[1], y[i]), std::min(lo[2], z[i])};
+    hi = {std::max(hi[0], x[i]), std::max(hi[1], y[i]), std::max(hi[2], z[i])};
+  }
+  const double reach = 2.0 * p.max_radius + p.skin;
+  detail::CellGrid grid(lo, hi, reach, rm.dimension);
+  for (std::uint32_t i = 0; i < n; ++i) grid.insert(i, {x[i], y[i], z[i]});
+  std::vector<ParticleContact> list;
+  list.reserve(p.contacts.size() + 16);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    grid.for_each_near({x[i], y[i], z[i]}, [&](std::uint32_t j) {
+      if (j <= i) return;
+      const double dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i];
+      const double gap = std::sqrt(dx * dx + dy * dy + dz * dz) - rm.radius[i] - rm.radius[j];
+      if (gap >= p.skin) return;
+      ParticleContact c;
+      c.key = pair_key(i, j);
+      c.i = i;
+      c.j = j;
+      const auto it = std::lower_bound(p.bond_of_pair.begin(), p.bond_of_pair.end(),
+                                       std::make_pair(c.key, std::uint32_t{0}));
+      if (it != p.bond_of_pair.end() && it->first == c.key) c.bond = it->second;
+      list.push_back(c);
+    });
+  }
+  const double t = state_.time;
+  for (std::size_t w = 0; w < rm.walls.size(); ++w) {
+    const RigidWall& wall = rm.walls[w];
+    const double travel = wall_travel(wall, t);
+    const V3 pw = add(wall.point, scale(travel, wall.velocity));
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const double s = dot(sub({x[i], y[i], z[i]}, pw), wall.normal);
+      if (s - rm.radius[i] >= p.skin) continue;
+      ParticleContact c;
+      c.key = (static_cast<std::uint64_t>(n + w) << 32) | i;
+      c.i = i;
+      c.j = static_cast<std::uint32_t>(w);
+      c.wall = true;
+      list.push_back(c);
+    }
+    p.build_wall_travel[w] = travel;
+  }
+  std::sort(list.begin(), list.end(),
+            [](const ParticleContact& a, const ParticleContact& b) { return a.key < b.key; });
+  // Springs by key from the old list (both sorted).
+  std::vector<std::uint64_t> keys(list.size());
+  std::vector<double> sx(list.size(), 0.0), sy(list.size(), 0.0), sz(list.size(), 0.0);
+  std::size_t o = 0;
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    keys[k] = list[k].key;
+    while (o < state_.contact_key.size() && state_.contact_key[o] < keys[k]) ++o;
+    if (o < state_.contact_key.size() && state_.contact_key[o] == keys[k]) {
+      sx[k] = state_.contact_sx[o];
+      sy[k] = state_.contact_sy[o];
+      sz[k] = state_.contact_sz[o];
+    }
+  }
+  state_.contact_key.swap(keys);
+  state_.contact_sx.swap(sx);
+  state_.contact_sy.swap(sy);
+  state_.contact_sz.swap(sz);
+  p.contacts.swap(list);
+  p.build_x = state_.x;
+  p.build_y = state_.y;
+  p.build_z = state_.z;
+  ++p.builds;
+}
+
+// The bond loop for particles: per bond of one slab, in stored order, the normal bar (its law
+// advances ε_max, as in bar_forces) and the beam modes from positions and orientations at t_n,
+// softened by the bar's integrity; force and moments scattered to both particles.  Same slab
+// colouring as the lattice: deterministic for any thread count.
+template <bool kEnergy, bool kCommit>
+void Simulation::bond_forces() {
+  const RotationalModel& rm = *rot_;
+  ParticleRun& p = *prun_;
+  const Bars& bars = net_.bars;
+  const std::uint32_t* na = bars.node_a.data();
+  const std::uint32_t* nb = bars.node_b.data();
+  const double* l0 = bars.rest_length.data();
+  const double* inv_l0 = bars.inverse_rest_length.data();
+  const double* ea = bars.stiffness.data();
+  const double* ep = bars.peak_strain.data();
+  const double* er = bars.ultimate_strain.data();
+  const double kink_r = bars.kink_position, kink_psi = bars.kink_force_ratio;
+  const double* ks = rm.shear_stiffness.data();
+  const double* kb = rm.bending_stiffness.data();
+  const double* kt = rm.twist_stiffness.data();
+  const double* area = rm.bond_area.data();
+  const double* polar = rm.polar_moment.data();
+  const double* rb = rm.bond_radius.data();
+  const bool shear_limit = std::isfinite(rm.cohesion);
+  const double cohesion = rm.cohesion, tan_phi = rm.friction_tangent;
+  double* break_time = state_.break_time.data();
+  const double now = state_.time;
+  double* emax = state_.max_strain.data();
+  double* f_prev = state_.bar_force.data();
+  double* l_prev = state_.bar_length.data();
+  double* slab_work = state_.slab_work.data();
+  double* bond_diss = state_.bond_dissipation.data();
+  const double* x = state_.x.data();
+  const double* y = state_.y.data();
+  const double* z = state_.z.data();
+  const double* qw = state_.qw.data();
+  const double* qx = state_.qx.data();
+  const double* qy = state_.qy.data();
+  const double* qz = state_.qz.data();
+  double* rot = p.rotation.data();
+  double* fx = fx_.data();
+  double* fy = fy_.data();
+  double* fz = fz_.data();
+  double* mx = p.mx.data();
+  double* my = p.my.data();
+  double* mz = p.mz.data();
+  const double* n0x = p.n0x.data();
+  const double* n0y = p.n0y.data();
+  const double* n0z = p.n0z.data();
+  const std::size_t slabs = bars.slab_count();
+  const std::size_t* begin = bars.slab_begin.data();
+  const std::size_t n = fx_.size();
+
+#pragma omp parallel num_threads(threads_)
+  {
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) {
+      fx[i] = 0.0;
+      fy[i] = 0.0;
+      fz[i] = 0.0;
+      mx[i] = 0.0;
+      my[i] = 0.0;
+      mz[i] = 0.0;
+      const auto m = Quaternion{qw[i], qx[i], qy[i], qz[i]}.matrix();
+      std::copy(m.begin(), m.end(), rot + 9 * i);
+    }
+    for (std::size_t colour = 0; colour < 2; ++colour) {
+#pragma omp for schedule(dynamic, 1)
+      for (std::size_t s = colour; s < slabs; s += 2) {
+        double stored = 0.0, dissipated = 0.0, work = 0.0;
+        double e_shear = 0.0, e_bending = 0.0, e_twist = 0.0, modes = 0.0;
+        for (std::size_t b = begin[s]; b < begin[s + 1]; ++b) {
+          const std::uint32_t a = na[b], c = nb[b];
+          BondPose pose;
+          pose.separation = {x[c] - x[a], y[c] - y[a], z[c] - z[a]};
+          pose.reference_direction = {n0x[b], n0y[b], n0z[b]};
+          std::copy(rot + 9 * a, rot + 9 * a + 9, pose.rotation_i.begin());
+          std::copy(rot + 9 * c, rot + 9 * c + 9, pose.rotation_j.begin());
+          const BondKinematics k = bond_kinematics(pose, l0[b]);
+          const double length = k.length;
+          const double strain = length * inv_l0[b] - 1.0;
+          const RochaBilinear law{ea[b], ep[b], er[b], kink_r, kink_psi};
+          const double history_before = emax[b];
+          double history = history_before;
+          double force = law.force(strain, history);
+          double diss = bond_diss[b];
+          BondResponse r;
+          if (history < er[b]) {
+            // Beam modes, softened with the bar's secant integrity (parallel_bond.hpp).
+            const double d = law.integrity(history);
+            const BondDeformation& q = k.deformation;
+            const double ws = 0.5 * ks[b] * (q.shear[0] * q.shear[0] + q.shear[1] * q.shear[1]);
+            const double wb =
+                0.5 * kb[b] * (q.bending[0] * q.bending[0] + q.bending[1] * q.bending[1]);
+            const double wt = 0.5 * kt[b] * q.twist * q.twist;
+            diss += (law.integrity(history_before) - d) * (ws + wb + wt);
+            for (int e = 0; e < 2; ++e) {
+              r.shear_force[e] = d * ks[b] * q.shear[e];
+              r.bending_moment[e] = d * kb[b] * q.bending[e];
+            }
+            r.twist_moment = d * kt[b] * q.twist;
+            r.energy_shear = d * ws;
+            r.energy_bending = d * wb;
+            r.energy_twist = d * wt;
+            if (shear_limit) {
+              const double tau =
+                  std::hypot(r.shear_force[0], r.shear_force[1]) / area[b] +
+                  (polar[b] > 0.0 ? std::abs(r.twist_moment) * rb[b] / polar[b] : 0.0);
+              if (tau > cohesion - force / area[b] * tan_phi) {
+                // A brittle shear break: the modes' energy is released at once; the normal
+                // part is marked broken (its stored energy goes to the work-based fracture).
+                diss += r.energy_shear + r.energy_bending + r.energy_twist;
+                history = er[b];
+                r = BondResponse{};
+              }
+            }
+          }
+          if (history >= er[b]) force = 0.0;  // a broken bond carries nothing
+          r.normal_force = force;
+          work += 0.5 * (f_prev[b] + force) * (length - l_prev[b]);
+          if constexpr (kCommit) {
+            if (history >= er[b] && history_before < er[b]) break_time[b] = now;
+            emax[b] = history;
+            f_prev[b] = force;
+            l_prev[b] = length;
+            bond_diss[b] = diss;
+          }
+          if constexpr (kEnergy) {
+            if (history < er[b]) stored += law.stored_energy(strain, history, l0[b]);
+            dissipated += law.dissipated_energy(history, l0[b]);
+            e_shear += r.energy_shear;
+            e_bending += r.energy_bending;
+            e_twist += r.energy_twist;
+            modes += diss;
+          }
+          if (force == 0.0 && history >= er[b]) continue;
+          const BondLoads loads = bond_loads(k, r, l0[b]);
+          fx[a] += loads.force_i[0];
+          fy[a] += loads.force_i[1];
+          fz[a] += loads.force_i[2];
+          fx[c] += loads.force_j[0];
+          fy[c] += loads.force_j[1];
+          fz[c] += loads.force_j[2];
+          mx[a] += loads.moment_i[0];
+          my[a] += loads.moment_i[1];
+          mz[a] += loads.moment_i[2];
+          mx[c] += loads.moment_j[0];
+          my[c] += loads.moment_j[1];
+          mz[c] += loads.moment_j[2];
+        }
+        if constexpr (kCommit) slab_work[s] += work;
+        if constexpr (kEnergy) {
+          slab_stored_[s] = stored;
+          slab_dissipated_[s] = dissipated;
+          slab_work_now_[s] = slab_work[s] + (kCommit ? 0.0 : work);
+          p.slab_shear[s] = e_shear;
+          p.slab_bending[s] = e_bending;
+          p.slab_twist[s] = e_twist;
+          p.slab_modes[s] = modes;
+        }
+      }
+    }
+  }
+  if constexpr (kEnergy) {
+    // The (empty) mirror group of the lattice layout.
+    slab_stored_[slabs] = 0.0;
+    slab_dissipated_[slabs] = 0.0;
+    slab_work_now_[slabs] = slab_work[slabs];
+    p.shear = p.bending = p.twist = p.modes = 0.0;
+    for (std::size_t s = 0; s < slabs; ++s) {
+      p.shear += p.slab_shear[s];
+      p.bending += p.slab_bending[s];
+      p.twist += p.slab_twist[s];
+      p.modes += p.slab_modes[s];
+    }
+  }
+}
+
+template void Simulation::bond_forces<true, true>();
+template void Simulation::bond_forces<false, true>();
+template void Simulation::bond_forces<true, false>();
+
+// Contacts and walls at t_n, serially in key order (see the header).  The tangential increment
+// over [t_{n−1}, t_n] comes from the velocities v_{n−1/2}, ω_{n−1/2} at the contact point; the
+// contact point sits in the middle of the overlap (lever arms r − δ/2), so a contact exerts no
+// net moment on the pair and angular momentum is conserved.
+void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offset) {
+  const RotationalModel& rm = *rot_;
+  ParticleRun& p = *prun_;
+  const double dt = dt_;
+  const double t = state_.time;
+  const std::size_t nw = rm.walls.size();
+  for (std::size_t k = 0; k < 3 * nw; ++k) boundary_force_now_[wall_offset + k] = 0.0;
+  p.contact_energy = 0.0;
+  p.friction_step = 0.0;
+  p.active = 0;
+  if (!rm.contacts) return;
+  const double* x = state_.x.data();
+  const double* y = state_.y.data();
+  const double* z = state_.z.data();
+  const double* vx = state_.vx.data();
+  const double* vy = state_.vy.data();
+  const double* vz = state_.vz.data();
+  const double* wx = state_.wx.data();
+  const double* wy = state_.wy.data();
+  const double* wz = state_.wz.data();
+  const double* er = net_.bars.ultimate_strain.data();
+  const double* emax = state_.max_strain.data();
+  const double nu = rm.contact_poisson_ratio;
+  const bool hertz = rm.contact.normal_model == ContactLaw::Normal::hertz;
+  // Per wall: position at t_n and mean velocity over [t_{n−1}, t_n].
+  std::vector<V3> wall_pos(nw), wall_vel(nw);
+  for (std::size_t w = 0; w < nw; ++w) {
+    const RigidWall& wall = rm.walls[w];
+    wall_pos[w] = add(wall.point, scale(wall_travel(wall, t), wall.velocity));
+    const double moved = wall_travel(wall, t) - wall_travel(wall, std::max(t - dt, 0.0));
+    wall_vel[w] = scale(t > 0.0 ? moved / dt : 0.0, wall.velocity);
+  }
+  double energy_sum = 0.0, friction_sum = 0.0;
+  std::size_t active = 0;
+  for (std::size_t c = 0; c < p.contacts.size(); ++c) {
+    const ParticleContact& ct = p.contacts[c];
+    const std::uint32_t i = ct.i;
+    V3 spring{state_.contact_sx[c], state_.contact_sy[c], state_.contact_sz[c]};
+    if (!ct.wall && ct.bond >= 0 && emax[ct.bond] < er[ct.bond]) continue;  // intact bond
+    const V3 xi{x[i], y[i], z[i]};
+    V3 normal;  // from i to j (pair) or from the wall into the specimen (wall)
+    double overlap, arm_i, arm_j = 0.0;
+    ContactLaw law = rm.contact;
+    V3 v_rel;
+    if (!ct.wall) {
+      const std::uint32_t j = ct.j;
+      const V3 d{x[j] - xi[0], y[j] - xi[1], z[j] - xi[2]};
+      const double dist = std::sqrt(dot(d, d));
+      overlap = rm.radius[i] + rm.radius[j] - dist;
+      if (overlap <= 0.0) {
+        if (commit) state_.contact_sx[c] = state_.contact_sy[c] = state_.contact_sz[c] = 0.0;
+        continue;
+      }
+      normal = scale(1.0 / dist, d);
+      arm_i = rm.radius[i] - 0.5 * overlap;
+      arm_j = rm.radius[j] - 0.5 * overlap;
+      if (hertz) {
+        const double r_star = rm.radius[i] * rm.radius[j] / (rm.radius[i] + rm.radius[j]);
+        law.normal_stiffness =
+            4.0 / 3.0 * rm.contact_young_modulus / (2.0 * (1.0 - nu * nu)) * std::sqrt(r_star);
+      }
+      // Velocity of j's contact point relative to i's.
+      const V3 vj = add({vx[j], vy[j], vz[j]}, cross({wx[j], wy[j], wz[j]}, scale(-arm_j, normal)));
+      const V3 vi = add({vx[i], vy[i], vz[i]}, cross({wx[i], wy[i], wz[i]}, scale(arm_i, normal)));
+      v_rel = sub(vj, vi);
+    } else {
+      const std::size_t w = ct.j;
+      normal = rm.walls[w].normal;
+      const double s = dot(sub(xi, wall_pos[w]), normal);
+      overlap = rm.radius[i] - s;
+      if (overlap <= 0.0) {
+        if (commit) state_.contact_sx[c] = state_.contact_sy[c] = state_.contact_sz[c] = 0.0;
+        continue;
+      }
+      arm_i = s;
+      if (hertz) {
+        law.normal_stiffness =
+            4.0 / 3.0 * rm.contact_young_modulus / (1.0 - nu * nu) * std::sqrt(rm.radius[i]);
+      }
+      // The particle plays j (the wall is i): its contact point relative to the wall.
+      const V3 vp = add({vx[i], vy[i], vz[i]}, cross({wx[i], wy[i], wz[i]}, scale(-s, normal)));
+      v_rel = sub(vp, wall_vel[w]);
+    }
+    ++active;
+    const double fn = law.normal_force(overlap);
+    V3 du = scale(dt, v_rel);
+    du = sub(du, scale(dot(du, normal), normal));
+    if (state_.step == 0) du = {0.0, 0.0, 0.0};  // no interval before t_0
+    const TangentialResponse tr = law.tangential(rotate_spring(spring, normal), du, fn);
+    const V3 f_on = add(scale(fn, normal), tr.force);  // on j (pair) / on the particle (wall)
+    if (!ct.wall) {
+      const std::uint32_t j = ct.j;
+      fx_[j] += f_on[0];
+      fy_[j] += f_on[1];
+      fz_[j] += f_on[2];
+      fx_[i] -= f_on[0];
+      fy_[i] -= f_on[1];
+      fz_[i] -= f_on[2];
+      const V3 mj = cross(scale(-arm_j, normal), tr.force);
+      const V3 mi = cross(scale(arm_i, normal), scale(-1.0, tr.force));
+      p.mx[j] += mj[0];
+      p.my[j] += mj[1];
+      p.mz[j] += mj[2];
+      p.mx[i] += mi[0];
+      p.my[i] += mi[1];
+      p.mz[i] += mi[2];
+    } else {
+      fx_[i] += f_on[0];
+      fy_[i] += f_on[1];
+      fz_[i] += f_on[2];
+      const V3 mi = cross(scale(-arm_i, normal), tr.force);
+      p.mx[i] += mi[0];
+      p.my[i] += mi[1];
+      p.mz[i] += mi[2];
+      for (int e = 0; e < 3; ++e) boundary_force_now_[wall_offset + 3 * ct.j + e] += f_on[e];
+    }
+    if (energy) energy_sum += law.normal_energy(overlap) + tr.energy;
+    friction_sum += tr.dissipated;
+    if (commit) {
+      state_.contact_sx[c] = tr.spring[0];
+      state_.contact_sy[c] = tr.spring[1];
+      state_.contact_sz[c] = tr.spring[2];
+    }
+  }
+  p.contact_energy = energy_sum;
+  p.friction_step = friction_sum;
+  p.active = active;
+}
+
+// ω_{n+1/2} from the moments (same damping as the translations), the ledger's products, and on
+// commit the exponential-map update of the orientations.
+void Simulation::advance_rotations(bool /*record*/, bool commit) {
+  const RotationalModel& rm = *rot_;
+  ParticleRun& p = *prun_;
+  const std::size_t n = net_.nodes.size();
+  const double dt = dt_, c = settings_.damping;
+  const double keep = 1.0 - 0.5 * c * dt, inv_gain = 1.0 / (1.0 + 0.5 * c * dt);
+  const bool planar = rm.dimension == 2;
+  double old2 = 0.0, cross_sum = 0.0, new2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double s = dt * p.inv_inertia[i];
+    const double ox = state_.wx[i], oy = state_.wy[i], oz = state_.wz[i];
+    const double nx = planar ? 0.0 : (keep * ox + s * p.mx[i]) * inv_gain;
+    const double ny = planar ? 0.0 : (keep * oy + s * p.my[i]) * inv_gain;
+    const double nz = (keep * oz + s * p.mz[i]) * inv_gain;
+    p.wnx[i] = nx;
+    p.wny[i] = ny;
+    p.wnz[i] = nz;
+    const double inertia = rm.inertia[i];
+    old2 += inertia * (ox * ox + oy * oy + oz * oz);
+    cross_sum += inertia * (ox * nx + oy * ny + oz * nz);
+    new2 += inertia * (nx * nx + ny * ny + nz * nz);
+  }
+  p.rot_old2 = old2;
+  p.rot_cross = cross_sum;
+  p.rot_new2 = new2;
+  if (!commit) return;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Quaternion q =
+        advance_orientation({state_.qw[i], state_.qx[i], state_.qy[i], state_.qz[i]},
+                            {p.wnx[i], p.wny[i], p.wnz[i]}, dt);
+    state_.qw[i] = q.w;
+    state_.qx[i] = q.x;
+    state_.qy[i] = q.y;
+    state_.qz[i] = q.z;
+  }
+}
+
+std::size_t Simulation::contact_candidates() const {
+  return prun_ ? prun_->contacts.size() : 0;
+}
+std::size_t Simulation::active_contacts() const {
+  return prun_ ? prun_->active : 0;
+}
+std::size_t Simulation::neighbour_list_builds() const {
+  return prun_ ? prun_->builds : 0;
+}
+
+}  // namespace ldem

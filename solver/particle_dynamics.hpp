@@ -1,0 +1,88 @@
+#pragma once
+// The rotational part of the one integrator (simulation.hpp), for bonded particles: what a
+// front end hands the Simulation besides the Network, and nothing the lattice pays for.
+//
+// Degrees of freedom: each node of the network is a particle centre with a translation (the
+// network's x, v) and a rotation: angular velocity ω_{n−1/2} (world frame) and orientation q_n
+// (unit quaternion, particles/rotation.hpp).  Particles are spheres (3D) or discs (2D, rotating
+// about z only) with a scalar moment of inertia I, so Euler's equations reduce to I·ω̇ = M (no
+// gyroscopic term) and the rotations integrate exactly like the translations:
+//
+//   ω_{n+1/2} = [(1 − D_f·Δt/2)·ω_{n−1/2} + Δt·M_n/I] / (1 + D_f·Δt/2)   (same damping D_f)
+//   q_{n+1}   = exp(½·ω_{n+1/2}·Δt) ⊗ q_n                               (exact exponential map)
+//
+// Per bond (bar b of the network, BarKind::bond): the normal part is the bar itself (its
+// RochaBilinear law and ε_max history); shear, bending and twist are the Euler–Bernoulli beam
+// modes of constitutive/parallel_bond.hpp, softened by the bar's secant integrity d(ε_max), with
+// the optional Mohr–Coulomb shear limit.  A broken bond carries nothing (not even compression):
+// the contact law takes over.
+//
+// Contacts: every pair of particles that overlaps and is not joined by an intact bond, and every
+// particle touching a rigid wall, interacts through constitutive/contact_law.hpp (linear or
+// Hertz normal, Coulomb tangential spring).  Candidate pairs come from a neighbour list with a
+// skin (particles/cell_grid.hpp), rebuilt when the largest particle displacement plus the largest
+// wall displacement since the last build exceeds half the skin, so every touching pair is always
+// in the list; contacts are evaluated in the order of their key (pairs (i, j), then walls), so
+// forces do not depend on when the list was rebuilt.
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "../constitutive/contact_law.hpp"
+
+namespace ldem {
+
+// A rigid plane moving with a prescribed velocity: position p(t) = point + velocity·∫ramp.
+// `normal` (unit) points into the specimen: a particle at signed distance s = (x − p)·n
+// overlaps it by r − s.
+struct RigidWall {
+  std::string name;
+  std::array<double, 3> point{}, normal{0.0, 1.0, 0.0}, velocity{};
+  double ramp_time = 0.0;  // [s] linear ramp of the velocity from 0
+};
+
+// ∫_0^t ramp(τ) dτ [s]: the wall's displacement at t is velocity·wall_travel(wall, t).
+inline double wall_travel(const RigidWall& wall, double t) {
+  if (wall.ramp_time <= 0.0) return t;
+  return t >= wall.ramp_time ? t - 0.5 * wall.ramp_time : 0.5 * t * t / wall.ramp_time;
+}
+
+struct RotationalModel {
+  int dimension = 3;  // 2: discs in the xy plane, rotation about z only
+  // Per particle (node order).
+  std::vector<double> radius;   // [m]
+  std::vector<double> inertia;  // I [kg·m²]
+  // Per bond (bar order of the network; every bar is a bond).
+  std::vector<double> shear_stiffness;                        // k_s [N/m]
+  std::vector<double> bending_stiffness;                      // k_b [N·m/rad]
+  std::vector<double> twist_stiffness;                        // k_t [N·m/rad]
+  std::vector<double> bond_area;                              // A_b [m²]
+  std::vector<double> polar_moment;                           // J [m⁴]
+  std::vector<double> bond_radius;                            // R_b [m]
+  double cohesion = std::numeric_limits<double>::infinity();  // Mohr–Coulomb c [Pa]
+  double friction_tangent = 0.0;                              // tan φ of the bonds
+
+  // Contacts.  `contact` holds the tangential stiffness and μ; its normal stiffness is used as
+  // is for the linear law, and for Hertz each pair's K = (4/3)·E*·√R* is computed from
+  // contact_young_modulus / contact_poisson_ratio (walls rigid).
+  bool contacts = true;
+  ContactLaw contact;
+  double contact_young_modulus = 0.0, contact_poisson_ratio = 0.25;
+  double skin = 0.0;  // [m] neighbour-list skin; 0: half the smallest radius
+  std::vector<RigidWall> walls;
+};
+
+// Upper bound of the highest angular frequency of the linearised particle system (block
+// Gershgorin on M^{-1/2}·K·M^{-1/2} with the beam stiffness of every bond, each bond counted
+// once more as a contact — see particle_dynamics.cpp for the count — and a wall contact per
+// particle when there are walls).  Safe while no particle touches more particles than it has
+// bonds + 1 (the test compares the bound with the measured ω_max of a cluster).
+double particle_omega_bound(const std::vector<std::uint32_t>& node_a,
+                            const std::vector<std::uint32_t>& node_b,
+                            const std::vector<double>& bar_stiffness,
+                            const std::vector<double>& rest_length, const std::vector<double>& mass,
+                            const RotationalModel& model);
+
+}  // namespace ldem

@@ -1,0 +1,38 @@
+#pragma once
+// Scratch and neighbour list of the particle part of a Simulation (internal to solver/: only
+// simulation.cpp and particle_dynamics.cpp include it).  Nothing here is state: a restart
+// rebuilds it from the State (particle_dynamics.hpp explains why the forces do not depend on it).
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace ldem {
+
+struct ParticleContact {
+  std::uint64_t key = 0;
+  std::uint32_t i = 0, j = 0;  // particles; for a wall contact j = wall index
+  std::int64_t bond = -1;      // bar joining i and j, or −1
+  bool wall = false;
+};
+
+struct ParticleRun {
+  std::vector<double> inv_inertia;
+  std::vector<double> rotation;       // 9 per particle, row-major R(q_n)
+  std::vector<double> mx, my, mz;     // moments at t_n [N·m]
+  std::vector<double> wnx, wny, wnz;  // ω_{n+1/2}
+  std::vector<double> n0x, n0y, n0z;  // unit reference direction of each bond
+  std::vector<double> slab_shear, slab_bending, slab_twist, slab_modes;  // per slab
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> bond_of_pair;     // sorted by key
+  std::vector<ParticleContact> contacts;          // sorted by key, aligned with State::contact_key
+  std::vector<double> build_x, build_y, build_z;  // positions at the last list build
+  std::vector<double> build_wall_travel;          // ∫ramp of each wall at the last build
+  double max_radius = 0.0, skin = 0.0;
+  std::size_t builds = 0, active = 0;
+  // Of the last force evaluation: contact energy and the friction work of this step's
+  // increment; rotational velocity products Σ I|ω−|², Σ I ω−·ω+, Σ I|ω+|².
+  double contact_energy = 0.0, friction_step = 0.0;
+  double rot_old2 = 0.0, rot_cross = 0.0, rot_new2 = 0.0;
+  double shear = 0.0, bending = 0.0, twist = 0.0, modes = 0.0;
+};
+
+}  // namespace ldem
