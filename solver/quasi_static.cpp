@@ -426,7 +426,12 @@ bool QuasiStaticSolver::solve_to(double target, int& iterations, double& residua
           if (fb >= 0 && n[d] != 0.0) e[count++] = {m.inverse_perm[fb], -root * n[d]};
         }
       }
-      std::sort(e, e + count);
+      // Rows in increasing order (CHOLMOD's sorted columns); an insertion sort of at most six
+      // entries (std::sort on the fixed array trips GCC 12's -Warray-bounds under the sanitizers).
+      for (int k2 = 1; k2 < count; ++k2) {
+        for (int j2 = k2; j2 > 0 && e[j2].first < e[j2 - 1].first; --j2)
+          std::swap(e[j2], e[j2 - 1]);
+      }
       for (int k2 = 0; k2 < count; ++k2) {
         ci[nz] = e[k2].first;
         cx[nz] = e[k2].second;
