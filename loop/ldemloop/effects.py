@@ -140,17 +140,24 @@ class SofteningShape(Effect):
 class Heterogeneity(Effect):
     """Weibull random field of the bar peak strain (strength) with coefficient of variation cv, mean kept,
     correlation length = the material's maximum aggregate size if reported, else depth/10 (never below Lc);
-    the mean over seeds 1-3 on the cv grid: the same uniform numbers at every cv, so the curve changes smoothly
-    with cv, and the mean of three fields is closer to the mean behaviour of a set of repeats.
+    on the cv grid with the same seeds at every cv (the same uniform numbers), so the curve changes smoothly
+    with cv; the mean of seeds 1-3 on small lattices, seed 1 on large ones (seeds_for).
     Signature: the peak lower and rounder than the homogeneous model at the same mean strength, pre-peak
     nonlinearity (residual negative just before the peak), stronger in unnotched than in notched beams."""
     name = "heterogeneity"
     signature = "residual negative around the peak (rounded, lower peak), pre-peak nonlinearity"
     GRID = (0.0, 0.1, 0.2, 0.3, 0.4)
     seeds = (1, 2, 3)
+    SMALL_LATTICE = 150
 
     def params(self, ctx):
         return [Param("cv", "-", 0.0, 0.4, start=0.15)]
+
+    def seeds_for(self, ctx):
+        """Seeds 1-3 (their mean) on lattices of fewer than SMALL_LATTICE modules, where one field's scatter
+        is large; seed 1 alone on larger ones (one run per grid node instead of three: cost)."""
+        g = next(iter(ctx.geometries.values()))
+        return (1, 2, 3) if g.modules[0] * g.modules[1] < self.SMALL_LATTICE else (1,)
 
     def correlation_length(self, ctx):
         g = next(iter(ctx.geometries.values()))

@@ -87,7 +87,7 @@ class Problem:
         E, ft, gf = mat["young_modulus"], mat["tensile_strength"], mat["fracture_energy"]
         l_ch = E * gf / ft ** 2
         shape = effect.shape(eff, self.ctx) if effect else {}
-        seeds = effect.seeds if effect else (None,)
+        seeds = (effect.seeds_for(self.ctx) if hasattr(effect, "seeds_for") else effect.seeds) if effect else (None,)
         curves = {}
         for spec, model in self.models.items():
             c = model.curve(E, ft, l_ch, shape, seeds, anchor=anchor if effect else None)

@@ -30,7 +30,7 @@ CONTROL_MARGIN = 4.0
 # An unnotched beam peaks at a CMOD 20x below the end of its record: at least this many increments up to
 # the measured peak (the peak load then within ~1 %), at most MAX_STEPS (cost: ~13 ms per secant iteration).
 STEPS_TO_PEAK = 12
-MAX_STEPS = 400
+MAX_STEPS = 300
 
 
 def _final_control(spec_obs, g, f_over_E, f_over_E_min):
