@@ -2,7 +2,12 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
+#include <filesystem>
+#include <numbers>
 #include <stdexcept>
+
+#include "../particles/packing_csv.hpp"
 
 namespace ldem {
 namespace {
@@ -12,29 +17,135 @@ const char* kFace[3][2] = {{"x_min", "x_max"}, {"y_min", "y_max"}, {"z_min", "z_
 
 double Model::total_mass() const {
   double m = 0.0;
-  for (double v : lattice.network.nodes.mass) m += v;
+  for (double v : network().nodes.mass) m += v;
   return m;
 }
+
+namespace {
+
+// [particles] → packing → bonded ParticleModel + RotationalModel, and the face node sets.
+void build_particles(Model& model) {
+  const CaseSpec& spec = model.spec;
+  const ParticlesSpec& ps = spec.particles;
+  Packing packing;
+  if (!ps.file.empty()) {
+    std::filesystem::path file = ps.file;
+    if (file.is_relative() && spec.source.find('<') == std::string::npos) {
+      file = std::filesystem::path(spec.source).parent_path() / file;
+    }
+    packing = read_packing_csv(file.string());
+    if (packing.dimension != ps.dimension) {
+      throw CaseError(fmt::format(
+          "{}: particles.file = \"{}\" holds a {}D packing but particles.dimension = {}",
+          spec.source, ps.file, packing.dimension, ps.dimension));
+    }
+  } else {
+    Region region;
+    if (ps.region == ParticlesSpec::Region::box) {
+      region = ps.dimension == 3 ? box_region(ps.min, ps.max)
+                                 : rectangle_region(ps.min[0], ps.min[1], ps.max[0], ps.max[1]);
+    } else if (ps.region == ParticlesSpec::Region::cylinder) {
+      region = cylinder_region(ps.centre, ps.radius, ps.height);
+    } else {
+      region = disc_region(ps.centre[0], ps.centre[1], ps.radius);
+    }
+    PackingSpec gen;
+    gen.min_radius = ps.min_radius;
+    gen.max_radius = ps.max_radius;
+    gen.seed = ps.seed;
+    packing = generate_packing(region, gen);
+    model.solid_fraction = packing_stats(packing, region, 1e-6, 1e-9).solid_fraction;
+  }
+  ParticleMaterial mat;
+  mat.density = ps.density;
+  mat.bond_gap_tolerance = ps.bond_gap_tolerance;
+  mat.bond.young_modulus = ps.young_modulus;
+  mat.bond.poisson_ratio = ps.poisson_ratio;
+  mat.bond.radius_factor = ps.radius_factor;
+  mat.bond.tensile_strength = ps.tensile_strength;
+  mat.bond.fracture_energy = ps.fracture_energy;
+  mat.bond.cohesion = ps.cohesion;
+  mat.bond.friction_tangent = std::tan(ps.friction_angle * std::numbers::pi / 180.0);
+  mat.bond.thickness = ps.dimension == 2 ? ps.thickness : 1.0;
+  model.particles = build_particle_model(packing, mat);
+  const ParticleModel& pm = *model.particles;
+  const Bars& bars = pm.network.bars;
+
+  ContactLaw contact;
+  contact.friction_coefficient = ps.friction;
+  if (ps.hertz) {
+    contact.normal_model = ContactLaw::Normal::hertz;
+    contact.tangential_stiffness = ps.contact_tangential_stiffness;
+  } else {
+    double kn = ps.contact_normal_stiffness;
+    if (kn == 0.0) {
+      // The mean normal stiffness E·A_b/L of the bonds: a broken bond's pair keeps its stiffness
+      // in compression.
+      for (std::size_t b = 0; b < bars.size(); ++b) kn += bars.stiffness[b] / bars.rest_length[b];
+      kn = bars.size() > 0
+               ? kn / static_cast<double>(bars.size())
+               : ps.young_modulus *
+                     (ps.dimension == 2 ? ps.thickness : 0.5 * std::numbers::pi * pm.radius[0]);
+    }
+    contact.normal_stiffness = kn;
+    contact.tangential_stiffness =
+        ps.contact_tangential_stiffness > 0.0 ? ps.contact_tangential_stiffness : kn;
+  }
+  std::vector<RigidWall> walls;
+  for (const WallSpec& w : spec.walls) {
+    walls.push_back({w.name, w.point, w.normal, w.velocity, w.ramp_time});
+  }
+  model.rotational = rotational_model(pm, contact, std::move(walls));
+  model.rotational.contact_young_modulus =
+      ps.contact_young_modulus > 0.0 ? ps.contact_young_modulus : ps.young_modulus;
+  model.rotational.contact_poisson_ratio = ps.contact_poisson_ratio;
+  model.rotational.skin = ps.skin;
+
+  // Built-in face sets: the particles touching each side of the specimen's bounding box.
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int side = 0; side < 2; ++side) {
+      NodeSetSpec ns;
+      ns.kind = NodeSetSpec::Kind::face;
+      ns.axis = axis;
+      ns.side = side;
+      model.node_sets[kFace[axis][side]] = select_nodes(pm.network, ns, &pm.radius);
+    }
+  }
+  // The bond material stands for the material in the post-processing (Rayleigh speed).
+  model.spec.material.young_modulus.value = ps.young_modulus;
+  model.spec.material.density.value = ps.density;
+  model.spec.material.poisson_ratio = ps.poisson_ratio;
+}
+
+}  // namespace
 
 Model build_model(const CaseSpec& spec) {
   Model model;
   model.spec = spec;
   try {
-    model.lattice = build_cubic_lattice(spec.lattice, spec.material);
+    if (spec.particles.enabled) {
+      build_particles(model);
+    } else {
+      model.lattice = build_cubic_lattice(spec.lattice, spec.material);
+      model.node_sets = model.lattice.node_sets;
+    }
   } catch (const std::invalid_argument& e) {
     throw CaseError(fmt::format("{}: {}", spec.source, e.what()));
+  } catch (const std::runtime_error& e) {
+    if (dynamic_cast<const CaseError*>(&e)) throw;
+    throw CaseError(fmt::format("{}: {}", spec.source, e.what()));
   }
-  model.node_sets = model.lattice.node_sets;
   for (std::size_t i = 0; i < spec.node_sets.size(); ++i) {
     const NodeSetSpec& ns = spec.node_sets[i];
     if (model.node_sets.count(ns.name)) {
       throw CaseError(
           fmt::format("{}: node_sets.{} redefines a built-in node set", spec.source, ns.name));
     }
-    std::vector<std::uint32_t> nodes = select_nodes(model.lattice.network, ns);
+    std::vector<std::uint32_t> nodes =
+        select_nodes(model.network(), ns, model.particles ? &model.particles->radius : nullptr);
     if (nodes.empty()) {
       // Only a box can miss every node; name it and the lattice's extent.
-      const Network& net = model.lattice.network;
+      const Network& net = model.network();
       const std::string what =
           ns.kind == NodeSetSpec::Kind::box
               ? fmt::format(".box = {{ min = [{:g}, {:g}, {:g}], max = [{:g}, {:g}, {:g}] }}",
@@ -107,7 +218,8 @@ Model build_model(const CaseSpec& spec) {
 std::unique_ptr<Simulation> make_simulation(const Model& model, int threads) {
   try {
     return std::make_unique<Simulation>(model.network(), model.spec.solver, model.motions,
-                                        model.forces, model.probes, threads);
+                                        model.forces, model.probes, threads,
+                                        model.particles ? &model.rotational : nullptr);
   } catch (const std::invalid_argument& e) {
     throw CaseError(fmt::format("{}: {}", model.spec.source, e.what()));
   }

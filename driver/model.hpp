@@ -4,11 +4,13 @@
 // names the case source, the key and the value.
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "../io/case_spec.hpp"
 #include "../lattice/cubic_lattice.hpp"
+#include "../particles/particle_model.hpp"
 #include "../solver/simulation.hpp"
 
 namespace ldem {
@@ -16,11 +18,18 @@ namespace ldem {
 struct Model {
   CaseSpec spec;
   LatticeModel lattice;
+  // The particle front end ([particles]): the bonded packing and the rotational part the
+  // Simulation takes; empty for the lattice.
+  std::optional<ParticleModel> particles;
+  RotationalModel rotational;
+  double solid_fraction = 0.0;  // of a generated packing (0 when read from a file)
   std::map<std::string, std::vector<std::uint32_t>> node_sets;  // built-in and user-defined
   std::vector<PrescribedMotion> motions;  // symmetry planes first, then [[boundary]] entries
   std::vector<AppliedForce> forces;
   std::vector<Probe> probes;
-  [[nodiscard]] const Network& network() const { return lattice.network; }
+  [[nodiscard]] const Network& network() const {
+    return particles ? particles->network : lattice.network;
+  }
   [[nodiscard]] double total_mass() const;
 };
 

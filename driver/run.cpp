@@ -91,6 +91,24 @@ nlohmann::json model_summary(const Model& model) {
   j["modules"] = model.lattice.modules;
   j["notched_bars"] = model.lattice.notched_bars;
   j["mass"] = model.total_mass();
+  if (model.particles) {
+    const ParticleModel& pm = *model.particles;
+    const double n = static_cast<double>(pm.radius.size());
+    j["front_end"] = "particles";
+    j["particles"] = {
+        {"dimension", pm.dimension},
+        {"count", pm.radius.size()},
+        {"bonds", net.bars.size()},
+        {"unbonded", pm.unbonded_particles},
+        // Mean coordination number: bonds per particle, counted at both ends.
+        {"coordination", n > 0 ? 2.0 * static_cast<double>(net.bars.size()) / n : 0.0},
+        // Of a generated packing in its region (null when the packing came from a file).
+        {"solid_fraction",
+         model.solid_fraction > 0.0 ? nlohmann::json(model.solid_fraction) : nlohmann::json()},
+        {"porosity", model.solid_fraction > 0.0 ? nlohmann::json(1.0 - model.solid_fraction)
+                                                : nlohmann::json()},
+        {"walls", model.rotational.walls.size()}};
+  }
   return j;
 }
 
@@ -131,13 +149,23 @@ std::string describe_case(const CaseSpec& spec, int threads) {
   const double steps = std::ceil(spec.solver.end_time / sim->dt());
   std::string out;
   out += fmt::format("case            {} ({})\n", spec.name, spec.source);
-  out += fmt::format("modules         {} x {} x {} ({} kept), Lc = {:g} m\n",
-                     spec.lattice.modules[0], spec.lattice.modules[1], spec.lattice.modules[2],
-                     model.lattice.modules, spec.lattice.spacing);
-  out += fmt::format("nodes           {}\n", net.nodes.size());
-  out += fmt::format(
-      "bars            {} (edge {}, centre {}, diagonal {}, mirror {}), {} start broken\n",
-      net.bars.size(), k[0], k[1], k[2], model.lattice.mirror_bars, model.lattice.notched_bars);
+  if (model.particles) {
+    const ParticleModel& pm = *model.particles;
+    out += fmt::format("particles       {} ({}D), {} unbonded, solid fraction {:.4f}\n",
+                       pm.radius.size(), pm.dimension, pm.unbonded_particles, model.solid_fraction);
+    out += fmt::format("bonds           {} (coordination {:.3f}), {} wall(s)\n", net.bars.size(),
+                       2.0 * static_cast<double>(net.bars.size()) /
+                           static_cast<double>(std::max<std::size_t>(1, pm.radius.size())),
+                       model.rotational.walls.size());
+  } else {
+    out += fmt::format("modules         {} x {} x {} ({} kept), Lc = {:g} m\n",
+                       spec.lattice.modules[0], spec.lattice.modules[1], spec.lattice.modules[2],
+                       model.lattice.modules, spec.lattice.spacing);
+    out += fmt::format("nodes           {}\n", net.nodes.size());
+    out += fmt::format(
+        "bars            {} (edge {}, centre {}, diagonal {}, mirror {}), {} start broken\n",
+        net.bars.size(), k[0], k[1], k[2], model.lattice.mirror_bars, model.lattice.notched_bars);
+  }
   out += fmt::format("mass            {:.6g} kg\n", model.total_mass());
   out += fmt::format("critical dt     {:.6g} s (power iteration on M^-1 K)\n",
                      sim->critical_time_step());
@@ -186,7 +214,24 @@ RunStatus run_case(const CaseSpec& spec, const RunOptions& opt) {
   meta.time_step = sim->dt();
   meta.critical_time_step = sim->critical_time_step();
   for (const auto& m : model.motions) meta.motion_names.push_back(m.name);
+  // Walls are recorded like prescribed motions, after them: wall_<name>_force (normal force on
+  // the specimen) and wall_<name>_displacement (along the wall's normal).
+  for (const auto& w : model.rotational.walls) meta.motion_names.push_back("wall_" + w.name);
   for (const auto& p : model.probes) meta.probe_names.push_back(p.name);
+  if (model.particles) meta.particle_radius = model.particles->radius;
+  const std::size_t recorded_motions = meta.motion_names.size();
+  // The reading with the walls inserted after the motions (see meta.motion_names).
+  const auto with_walls = [&](const Reading& r) {
+    if (r.wall_force.empty()) return r;
+    Reading out = r;
+    const std::size_t m = model.motions.size();
+    out.reaction.insert(out.reaction.begin() + static_cast<std::ptrdiff_t>(m), r.wall_force.begin(),
+                        r.wall_force.end());
+    out.displacement.insert(out.displacement.begin() + static_cast<std::ptrdiff_t>(m),
+                            r.wall_displacement.begin(), r.wall_displacement.end());
+    return out;
+  };
+  std::vector<double> peak_wall_force(model.rotational.walls.size(), 0.0);
 
   const std::int64_t total_steps = std::max<std::int64_t>(
       1, static_cast<std::int64_t>(std::ceil(spec.solver.end_time / sim->dt() - 1e-9)));
@@ -199,6 +244,7 @@ RunStatus run_case(const CaseSpec& spec, const RunOptions& opt) {
     if (!opt.restart) return ResultsWriter(dir, net, meta);
     return ResultsWriter::reopen(dir, net, meta, restart_cp->counts);
   }();
+  const bool particle_run = model.particles.has_value();
   CsvSeries energy_csv, reaction_csv;
   const auto rcols = reaction_columns(meta.motion_names, meta.probe_names);
   std::int64_t restart_step = 0;
@@ -206,13 +252,14 @@ RunStatus run_case(const CaseSpec& spec, const RunOptions& opt) {
   if (opt.restart) {
     Checkpoint& cp = *restart_cp;
     wall_before = cp.wall_seconds;
-    energy_csv = CsvSeries::reopen(dir / "energy.csv", energy_columns(), cp.csv_energy_rows);
+    energy_csv =
+        CsvSeries::reopen(dir / "energy.csv", energy_columns(particle_run), cp.csv_energy_rows);
     reaction_csv = CsvSeries::reopen(dir / "reactions.csv", rcols, cp.csv_reading_rows);
     restart_step = cp.state.step;
     sim->load_state(std::move(cp.state));
   } else {
     std::ofstream(dir / "case.toml") << opt.case_text;
-    energy_csv = CsvSeries::create(dir / "energy.csv", energy_columns());
+    energy_csv = CsvSeries::create(dir / "energy.csv", energy_columns(particle_run));
     reaction_csv = CsvSeries::create(dir / "reactions.csv", rcols);
     std::filesystem::remove(dir / "checkpoint.h5");
   }
@@ -239,9 +286,13 @@ RunStatus run_case(const CaseSpec& spec, const RunOptions& opt) {
     const EnergyLedger& e = s.last_ledger();
     max_rel_error = std::max(max_rel_error, e.relative_balance_error());
     writer.write_energy(e);
-    energy_csv.append(energy_row(e));
-    writer.write_reading(s.last_reading());
-    reaction_csv.append(reaction_row(s.last_reading(), model.motions.size(), model.probes.size()));
+    energy_csv.append(energy_row(e, particle_run));
+    const Reading reading = with_walls(s.last_reading());
+    for (std::size_t w = 0; w < peak_wall_force.size(); ++w) {
+      peak_wall_force[w] = std::max(peak_wall_force[w], s.last_reading().wall_force[w]);
+    }
+    writer.write_reading(reading);
+    reaction_csv.append(reaction_row(reading, recorded_motions, model.probes.size()));
   };
   auto checkpoint = [&] {
     writer.flush();
@@ -264,6 +315,11 @@ RunStatus run_case(const CaseSpec& spec, const RunOptions& opt) {
   std::signal(SIGTERM, on_stop_signal);
   write_summary("running", EnergyLedger{}, 0.0);
 
+  double runaway_floor = 0.0;  // 1e-12 of the energy all bars store at their peak strain
+  for (std::size_t b = 0; b < net.bars.size(); ++b) {
+    runaway_floor += 0.5e-12 * net.bars.stiffness[b] * net.bars.peak_strain[b] *
+                     net.bars.peak_strain[b] * net.bars.rest_length[b];
+  }
   const bool tty = isatty(STDERR_FILENO) != 0;
   Clock::time_point last_progress = Clock::now(), last_checkpoint = Clock::now();
   const std::int64_t first_step = sim->state().step;
@@ -297,7 +353,11 @@ RunStatus run_case(const CaseSpec& spec, const RunOptions& opt) {
       const EnergyLedger& now = sim->last_ledger();
       const double scale =
           std::max(now.max_external_work, now.kinetic + now.elastic + now.damping + now.fracture);
-      if (scale > 0.0 && std::abs(now.balance_error()) > 0.5 * scale) {
+      // Not at round-off level: a packing's bonds start at rest lengths computed from the
+      // positions, so its first energies are ~1e-28 J of noise (1e-12 of the peak bond energy
+      // is far below any real runaway and far above that noise).
+      if (scale > 0.0 && std::abs(now.balance_error()) > 0.5 * scale &&
+          std::abs(now.balance_error()) > runaway_floor) {
         status = RunStatus::blowup;
         blowup = fmt::format(
             "runaway energy at step {} (t = {:g} s, dt = {:g} s): the energy balance is off by "
@@ -375,6 +435,10 @@ RunStatus run_case(const CaseSpec& spec, const RunOptions& opt) {
       "external work\n",
       spec.name.c_str(), status_name(status), wall, static_cast<long long>(sim->state().step),
       sim->dt(), sim->broken_bar_count(), 100.0 * max_rel_error);
+  for (std::size_t w = 0; w < peak_wall_force.size(); ++w) {
+    std::printf("wall %s: peak force on the specimen %.6g N (recorded rows)\n",
+                model.rotational.walls[w].name.c_str(), peak_wall_force[w]);
+  }
   std::printf("results: %s/{results.h5, results.xdmf, energy.csv, reactions.csv, summary.json}\n",
               dir.string().c_str());
   if (opt.plots && spec.output.plots) {

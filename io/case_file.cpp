@@ -35,8 +35,8 @@ using Names = std::vector<std::string_view>;
 
 const Names kComponents{"x", "y", "z"};
 const Names kFaces{"x_min", "x_max", "y_min", "y_max", "z_min", "z_max"};
-const Names kTopLevel{"case",         "lattice",  "material", "node_sets", "solver",
-                      "quasi_static", "boundary", "force",    "output"};
+const Names kTopLevel{"case",     "lattice", "material", "node_sets", "solver", "quasi_static",
+                      "boundary", "force",   "output",   "particles", "wall"};
 
 // ---------------------------------------------------------------------------------------------
 // Text helpers
@@ -742,6 +742,168 @@ void read_lattice(const TableReader& top, CaseSpec& spec) {
   }
 }
 
+// [particles]: the particle-bond front end (docs/case_reference.md, "Particles").
+void read_particles(const TableReader& top, CaseSpec& spec) {
+  const TableReader t = top.required_table("particles", "a [particles] table");
+  t.allow({"dimension", "thickness", "density", "file", "region", "radius", "seed",
+           "bond_gap_tolerance", "bond", "contact"});
+  ParticlesSpec& p = spec.particles;
+  p.enabled = true;
+  if (const auto d = t.optional_integer("dimension")) {
+    t.check(*d == 2 || *d == 3, "dimension",
+            "is out of range: 2 (discs in the xy plane) or 3 (spheres)");
+    p.dimension = static_cast<int>(*d);
+  }
+  p.thickness = t.number_or("thickness", p.dimension == 2 ? 0.0 : 1.0);
+  if (p.dimension == 2) {
+    t.check(t.has("thickness"), "thickness",
+            "is missing: a 2D model needs the thickness t [m] of its discs");
+    require_positive(t, "thickness", p.thickness, "the thickness [m]");
+  } else {
+    t.check(!t.has("thickness"), "thickness", "belongs to 2D models (dimension = 2)");
+  }
+  p.density = t.number("density", "the particles' density rho [kg/m^3]");
+  require_positive(t, "density", p.density, "the density [kg/m^3]");
+  if (t.has("file")) {
+    for (const char* key : {"region", "radius", "seed"}) {
+      t.check(!t.has(key), key,
+              "conflicts with particles.file: a packing comes from a file or from the generator "
+              "(region, radius, seed), not both");
+    }
+    p.file = t.string("file", "");
+    t.check(!p.file.empty(), "file", "is empty: expected the path of an x,y,z,r CSV file");
+  } else {
+    const TableReader r = t.required_table(
+        "region",
+        "an inline table region = { kind = \"box\" | \"cylinder\" | \"disc\", ... } (or file = "
+        "\"packing.csv\")");
+    const Names kinds{"box", "cylinder", "disc"};
+    const int kind = r.choice("kind", kinds, "region kind", "the region's shape");
+    p.region = static_cast<ParticlesSpec::Region>(kind);
+    if (p.region == ParticlesSpec::Region::box) {
+      r.allow({"kind", "min", "max"});
+      p.min = r.point<3>("min", "the box's lower corner [x, y, z] [m]");
+      p.max = r.point<3>("max", "the box's upper corner [x, y, z] [m]");
+      for (int d = 0; d < p.dimension; ++d) {
+        r.check(p.max[d] > p.min[d], "max",
+                "is out of range: every component must exceed min's (z is ignored in 2D)");
+      }
+    } else if (p.region == ParticlesSpec::Region::cylinder) {
+      r.allow({"kind", "centre", "radius", "height"});
+      r.check(p.dimension == 3, "kind", "\"cylinder\" is a 3D region: use \"disc\" in 2D");
+      p.centre = r.point<3>("centre", "the centre of the cylinder's base [x, y, z] [m]");
+      p.radius = r.number("radius", "the cylinder's radius [m]");
+      p.height = r.number("height", "the cylinder's height along z [m]");
+      require_positive(r, "radius", p.radius, "the radius [m]");
+      require_positive(r, "height", p.height, "the height [m]");
+    } else {
+      r.allow({"kind", "centre", "radius"});
+      r.check(p.dimension == 2, "kind", "\"disc\" is a 2D region: use \"cylinder\" in 3D");
+      const auto c = r.point<2>("centre", "the disc's centre [x, y] [m]");
+      p.centre = {c[0], c[1], 0.0};
+      p.radius = r.number("radius", "the disc's radius [m]");
+      require_positive(r, "radius", p.radius, "the radius [m]");
+    }
+    const auto range = t.point<2>("radius", "the particle radius range [R_min, R_max] [m]");
+    p.min_radius = range[0];
+    p.max_radius = range[1];
+    t.check(range[0] > 0.0 && range[1] >= range[0], "radius",
+            "is out of range: expected 0 < R_min <= R_max");
+    if (const auto seed = t.optional_integer("seed")) {
+      t.check(*seed >= 0, "seed", "is out of range: expected an integer >= 0");
+      p.seed = static_cast<std::uint64_t>(*seed);
+    }
+  }
+  p.bond_gap_tolerance = t.number_or("bond_gap_tolerance", p.bond_gap_tolerance);
+  require_non_negative(t, "bond_gap_tolerance", p.bond_gap_tolerance,
+                       "the bond gap tolerance (relative to the smaller radius)");
+
+  const TableReader b = t.required_table(
+      "bond", "a [particles.bond] table with young_modulus, tensile_strength and fracture_energy");
+  b.allow({"young_modulus", "poisson_ratio", "radius_factor", "tensile_strength", "fracture_energy",
+           "cohesion", "friction_angle"});
+  p.young_modulus = b.number("young_modulus", "the bonds' Young's modulus E [Pa]");
+  require_positive(b, "young_modulus", p.young_modulus, "E [Pa]");
+  p.poisson_ratio = b.number_or("poisson_ratio", p.poisson_ratio);
+  b.check(p.poisson_ratio > -1.0 && p.poisson_ratio < 0.5, "poisson_ratio",
+          "is out of range: the bonds' Poisson ratio must lie in (-1, 0.5)");
+  p.radius_factor = b.number_or("radius_factor", p.radius_factor);
+  require_positive(b, "radius_factor", p.radius_factor, "lambda (R_b = lambda min(r_i, r_j))");
+  p.tensile_strength = b.number("tensile_strength", "the bonds' tensile strength [Pa]");
+  require_positive(b, "tensile_strength", p.tensile_strength, "the tensile strength [Pa]");
+  p.fracture_energy = b.number("fracture_energy", "the bonds' fracture energy G_f [J/m^2]");
+  require_positive(b, "fracture_energy", p.fracture_energy, "G_f [J/m^2]");
+  if (b.has("cohesion")) {
+    p.cohesion = b.number("cohesion", "");
+    require_positive(b, "cohesion", p.cohesion, "the Mohr-Coulomb cohesion [Pa]");
+  }
+  p.friction_angle = b.number_or("friction_angle", 0.0);
+  b.check(p.friction_angle >= 0.0 && p.friction_angle < 90.0, "friction_angle",
+          "is out of range: the bonds' friction angle must lie in [0, 90) degrees");
+  b.check(!b.has("friction_angle") || b.has("cohesion"), "friction_angle",
+          "needs particles.bond.cohesion: the Mohr-Coulomb limit is off without a cohesion");
+
+  if (const auto c = t.table("contact", "a [particles.contact] table")) {
+    c->allow({"law", "normal_stiffness", "tangential_stiffness", "young_modulus", "poisson_ratio",
+              "friction", "skin"});
+    if (c->has("law")) {
+      const Names laws{"linear", "hertz"};
+      p.hertz = c->choice("law", laws, "contact law", "") == 1;
+    }
+    if (p.hertz) {
+      c->check(!c->has("normal_stiffness"), "normal_stiffness",
+               "belongs to the linear contact law: Hertz takes young_modulus and poisson_ratio");
+      p.contact_young_modulus = c->number_or("young_modulus", 0.0);
+      require_non_negative(*c, "young_modulus", p.contact_young_modulus,
+                           "the particles' E [Pa] (0: the bonds' E)");
+      p.contact_poisson_ratio = c->number_or("poisson_ratio", p.poisson_ratio);
+      c->check(p.contact_poisson_ratio > -1.0 && p.contact_poisson_ratio < 0.5, "poisson_ratio",
+               "is out of range: must lie in (-1, 0.5)");
+      c->check(c->has("tangential_stiffness"), "tangential_stiffness",
+               "is missing: the Hertz contact needs the tangential spring k_t [N/m]");
+    } else {
+      for (const char* key : {"young_modulus", "poisson_ratio"}) {
+        c->check(!c->has(key), key, "belongs to law = \"hertz\"");
+      }
+      p.contact_normal_stiffness = c->number_or("normal_stiffness", 0.0);
+      require_non_negative(*c, "normal_stiffness", p.contact_normal_stiffness,
+                           "k_n [N/m] (0: from the bonds)");
+    }
+    p.contact_tangential_stiffness = c->number_or("tangential_stiffness", 0.0);
+    require_non_negative(*c, "tangential_stiffness", p.contact_tangential_stiffness,
+                         "k_t [N/m] (0: the normal stiffness)");
+    p.friction = c->number_or("friction", p.friction);
+    require_non_negative(*c, "friction", p.friction, "the friction coefficient mu");
+    p.skin = c->number_or("skin", 0.0);
+    require_non_negative(*c, "skin", p.skin, "the neighbour-list skin [m] (0: R_min/2)");
+  }
+}
+
+void read_walls(const TableReader& top, CaseSpec& spec) {
+  std::set<std::string> names;
+  for (const TableReader& t : top.tables("wall")) {
+    t.check(spec.particles.enabled, "point",
+            "a [[wall]] touches particles through the contact law: it needs [particles]");
+    t.allow({"name", "point", "normal", "velocity", "ramp_time"});
+    WallSpec w;
+    w.name = set_name(t, "name", "the wall's name, e.g. name = \"top_platen\"");
+    t.check(names.insert(w.name).second, "name", "is used by another wall: names must be unique");
+    w.point = t.point<3>("point", "a point on the plane [x, y, z] [m]");
+    w.normal = t.point<3>("normal", "the plane's normal pointing into the specimen [x, y, z]");
+    const double len = std::sqrt(w.normal[0] * w.normal[0] + w.normal[1] * w.normal[1] +
+                                 w.normal[2] * w.normal[2]);
+    t.check(len > 0.0, "normal", "is the zero vector: expected the plane's normal");
+    for (double& v : w.normal) v /= len;
+    if (spec.particles.dimension == 2) {
+      t.check(w.normal[2] == 0.0, "normal", "must lie in the xy plane in a 2D model (z = 0)");
+    }
+    if (t.has("velocity")) w.velocity = t.point<3>("velocity", "");
+    w.ramp_time = t.number_or("ramp_time", 0.0);
+    require_non_negative(t, "ramp_time", w.ramp_time, "the ramp time [s]");
+    spec.walls.push_back(std::move(w));
+  }
+}
+
 void read_material(const TableReader& top, CaseSpec& spec) {
   const TableReader t = top.required_table(
       "material",
@@ -961,7 +1123,9 @@ void read_solver(const TableReader& top, CaseSpec& spec) {
       "a [solver] table with end_time = simulated time [s] (or method = \"quasi_static\")");
   t.allow({"method", "end_time", "damping", "time_step", "safety", "tracking_interval"});
   SolverSettings& s = spec.solver;
-  s.fixed_component = {false, false, spec.lattice.plane_strain};
+  s.fixed_component = {
+      false, false,
+      spec.lattice.plane_strain || (spec.particles.enabled && spec.particles.dimension == 2)};
   if (t.has("method")) {
     const Names methods{"explicit", "quasi_static"};
     spec.method = t.choice("method", methods, "solver method", "") == 0
@@ -969,6 +1133,9 @@ void read_solver(const TableReader& top, CaseSpec& spec) {
                       : SolverMethod::quasi_static;
   }
   if (spec.method == SolverMethod::quasi_static) {
+    t.check(
+        !spec.particles.enabled, "method",
+        "is \"quasi_static\", which runs lattices only: particle cases use the explicit solver");
     for (const char* key : {"end_time", "damping", "time_step", "safety", "tracking_interval"}) {
       t.check(!t.has(key), key,
               "belongs to the explicit solver: with method = \"quasi_static\" the loading is set "
@@ -1272,8 +1439,19 @@ CaseSpec build(const Context& c, const Value& root) {
   CaseSpec spec;
   spec.source = c.source();
   read_case_table(top, spec);
-  read_lattice(top, spec);
-  read_material(top, spec);
+  if (top.has("particles")) {
+    // Exactly one front end: [particles] replaces [lattice] and [material].
+    for (const char* key : {"lattice", "material"}) {
+      top.check(!top.has(key), key,
+                "conflicts with [particles]: a case has exactly one front end, [lattice] (with "
+                "[material]) or [particles] (with its [particles.bond])");
+    }
+    read_particles(top, spec);
+  } else {
+    read_lattice(top, spec);
+    read_material(top, spec);
+  }
+  read_walls(top, spec);
   read_node_sets(top, spec);
   read_solver(top, spec);
   read_boundaries(top, spec);

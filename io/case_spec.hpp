@@ -1,7 +1,10 @@
 #pragma once
 // A case file, parsed: everything `ldem run` needs, as plain data.  Filled by case_file.cpp from
 // TOML; the key reference is docs/case_reference.md.
+#include <array>
+#include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -44,6 +47,43 @@ struct QuasiStaticSpec {
   double tolerance = 1e-4;
 };
 
+// The particle-bond front end ([particles], the alternative to [lattice]; docs/case_reference.md).
+struct ParticlesSpec {
+  bool enabled = false;
+  int dimension = 3;       // 2: discs in the xy plane (plane problem), 3: spheres
+  double thickness = 1.0;  // t of a 2D model [m]
+  double density = 0.0;    // ρ of the particles [kg/m³]
+  // Packing: from the generator (region, radius range, seed) or from a CSV file (x,y,z,r).
+  std::string file;  // non-empty: read the packing from this file (relative to the case)
+  enum class Region { box, cylinder, disc };
+  Region region = Region::box;
+  std::array<double, 3> min{}, max{};  // box (2D: a rectangle, z ignored)
+  std::array<double, 3> centre{};      // cylinder: base centre; disc: centre (z ignored)
+  double radius = 0.0, height = 0.0;   // cylinder / disc
+  double min_radius = 0.0, max_radius = 0.0;
+  std::uint64_t seed = 1;
+  double bond_gap_tolerance = 1e-6;
+  // Bonds (constitutive/parallel_bond.hpp).
+  double young_modulus = 0.0, poisson_ratio = 0.25, radius_factor = 1.0;
+  double tensile_strength = 0.0, fracture_energy = 0.0;
+  double cohesion = std::numeric_limits<double>::infinity();  // [Pa]
+  double friction_angle = 0.0;                                // [deg]
+  // Contacts (constitutive/contact_law.hpp).
+  bool hertz = false;
+  double contact_normal_stiffness = 0.0;      // linear k_n [N/m]; 0: E·π·R_mean² / (2 R_mean)
+  double contact_tangential_stiffness = 0.0;  // k_t [N/m]; 0: the normal stiffness (linear)
+  double contact_young_modulus = 0.0;         // Hertz E [Pa]; 0: the bonds' E
+  double contact_poisson_ratio = 0.25;
+  double friction = 0.5;  // μ
+  double skin = 0.0;      // [m], 0: half the smallest radius
+};
+
+struct WallSpec {
+  std::string name;
+  std::array<double, 3> point{}, normal{}, velocity{};
+  double ramp_time = 0.0;
+};
+
 enum class SolverMethod { explicit_dynamics, quasi_static };
 
 struct OutputSpec {
@@ -60,6 +100,8 @@ struct CaseSpec {
   std::string description;
   LatticeSpec lattice;
   MaterialSpec material;
+  ParticlesSpec particles;  // enabled: the particle front end instead of [lattice]/[material]
+  std::vector<WallSpec> walls;
   std::vector<NodeSetSpec> node_sets;  // user-defined named sets
   SolverMethod method = SolverMethod::explicit_dynamics;
   SolverSettings solver;

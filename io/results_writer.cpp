@@ -75,9 +75,10 @@ struct ResultsWriter::Impl {
   std::filesystem::path dir;
   h5::File file;  // declared first: closed after every dataset below
   std::size_t nodes = 0, bars = 0, motions = 0, probes = 0;
+  bool particles = false;
   h5::Extendible snap_time, snap_step, snap_displacement, snap_velocity, snap_damage,
       snap_max_strain;
-  std::vector<h5::Extendible> energy;  // one per energy_columns()
+  std::vector<h5::Extendible> energy;  // one per energy_columns(m.particles)
   h5::Extendible reac_time, reac_force, reac_displacement;
   std::vector<double> times;        // of the snapshots, for the XDMF
   std::vector<std::int64_t> steps;  // of the snapshots
@@ -114,6 +115,7 @@ ResultsWriter::ResultsWriter(const std::filesystem::path& dir, const Network& ne
   m.dir = dir;
   m.nodes = net.nodes.size();
   m.bars = net.bars.size();
+  m.particles = !meta.particle_radius.empty();
   m.motions = meta.motion_names.size();
   m.probes = meta.probe_names.size();
   std::filesystem::create_directories(dir);
@@ -132,6 +134,7 @@ ResultsWriter::ResultsWriter(const std::filesystem::path& dir, const Network& ne
   }
   f.write("/geometry/reference_position", xyz.data(), {n, 3});
   f.write("/geometry/mass", net.nodes.mass);
+  if (m.particles) f.write("/geometry/radius", meta.particle_radius);
 
   std::vector<std::uint32_t> ends(2 * b);
   std::vector<std::uint8_t> kind(b), initially_broken(b, 0);
@@ -158,7 +161,7 @@ ResultsWriter::ResultsWriter(const std::filesystem::path& dir, const Network& ne
   m.snap_velocity = f.create_extendible<double>("/snapshots/velocity", {n, 3}, 1);
   m.snap_damage = f.create_extendible<double>("/snapshots/damage", {b}, 1);
   m.snap_max_strain = f.create_extendible<double>("/snapshots/max_strain", {b}, 1);
-  for (const auto& c : energy_columns()) {
+  for (const auto& c : energy_columns(m.particles)) {
     m.energy.push_back(f.create_extendible<double>("/energy/" + c, {}, kSeriesChunkRows));
   }
   m.reac_time = f.create_extendible<double>("/reactions/time", {}, kSeriesChunkRows);
@@ -177,6 +180,7 @@ ResultsWriter ResultsWriter::reopen(const std::filesystem::path& dir, const Netw
   m.dir = dir;
   m.nodes = net.nodes.size();
   m.bars = net.bars.size();
+  m.particles = !meta.particle_radius.empty();
   m.motions = meta.motion_names.size();
   m.probes = meta.probe_names.size();
   const std::filesystem::path path = dir / kH5Name;
@@ -196,7 +200,8 @@ ResultsWriter ResultsWriter::reopen(const std::filesystem::path& dir, const Netw
   m.snap_velocity = f.open_extendible("/snapshots/velocity");
   m.snap_damage = f.open_extendible("/snapshots/damage");
   m.snap_max_strain = f.open_extendible("/snapshots/max_strain");
-  for (const auto& c : energy_columns()) m.energy.push_back(f.open_extendible("/energy/" + c));
+  for (const auto& c : energy_columns(m.particles))
+    m.energy.push_back(f.open_extendible("/energy/" + c));
   m.reac_time = f.open_extendible("/reactions/time");
   m.reac_force = f.open_extendible("/reactions/force");
   m.reac_displacement = f.open_extendible("/reactions/displacement");
@@ -279,7 +284,7 @@ void ResultsWriter::write_snapshot(const State& s, const Network& net,
 void ResultsWriter::write_energy(const EnergyLedger& e) {
   Impl& m = impl();
   m.check_open();
-  const std::vector<double> row = energy_row(e);
+  const std::vector<double> row = energy_row(e, m.particles);
   for (std::size_t c = 0; c < row.size(); ++c) m.energy[c].append(&row[c]);
   ++m.counts.energy_rows;
 }
@@ -340,7 +345,7 @@ void ResultsWriter::write_xdmf() const {
   const Impl& m = impl();
   if (m.times.empty()) return;
   write_text_atomically(m.dir / kXdmfName,
-                        results_xdmf(kH5Name, m.nodes, m.bars, m.times, m.steps));
+                        results_xdmf(kH5Name, m.nodes, m.bars, m.times, m.steps, m.particles));
 }
 
 // XDMF 3 for ParaView's Xdmf3 readers (Xdmf3ReaderS / Xdmf3ReaderT, the default for .xdmf).
@@ -352,7 +357,7 @@ void ResultsWriter::write_xdmf() const {
 // Reader" gets them right but cannot read the form used here).
 std::string results_xdmf(const std::string& h5_name, std::size_t nodes, std::size_t bars,
                          const std::vector<double>& snapshot_times,
-                         const std::vector<std::int64_t>& snapshot_steps) {
+                         const std::vector<std::int64_t>& snapshot_steps, bool particles) {
   const std::size_t s_count = snapshot_times.size();
   std::string x;
   x += "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n";
@@ -404,6 +409,32 @@ std::string results_xdmf(const std::string& h5_name, std::size_t nodes, std::siz
     x += "      </Grid>\n";
   }
   x += "    </Grid>\n";
+  if (particles) {
+    // The particles as points with their radius (ParaView: Glyph, sphere scaled by radius),
+    // moving with the displacement of each snapshot.
+    x += "    <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (std::size_t k = 0; k < s_count; ++k) {
+      x += fmt::format("      <Grid Name=\"particles_{}\" GridType=\"Uniform\">\n", k);
+      x += fmt::format("        <Time Value=\"{}\"/>\n", snapshot_times[k]);
+      x += fmt::format(
+          "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{0}\"/>\n"
+          "        <Geometry GeometryType=\"XYZ\">\n"
+          "          <DataItem Dimensions=\"{0} 3\" NumberType=\"Float\" Precision=\"8\" "
+          "Format=\"HDF\">{1}:/geometry/reference_position</DataItem>\n"
+          "        </Geometry>\n"
+          "        <Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\">\n"
+          "          <DataItem Dimensions=\"{0}\" NumberType=\"Float\" Precision=\"8\" "
+          "Format=\"HDF\">{1}:/geometry/radius</DataItem>\n"
+          "        </Attribute>\n"
+          "        <Attribute Name=\"displacement\" AttributeType=\"Vector\" Center=\"Node\">\n"
+          "          <DataItem Dimensions=\"{0} 3\" NumberType=\"Float\" Precision=\"8\" "
+          "Format=\"HDF\">{1}:/snapshots/displacement|{2} 0 0:1 1 1:1 {0} 3:{3} {0} 3</DataItem>\n"
+          "        </Attribute>\n",
+          nodes, h5_name, k, s_count);
+      x += "      </Grid>\n";
+    }
+    x += "    </Grid>\n";
+  }
   x += "  </Domain>\n";
   x += "</Xdmf>\n";
   return x;

@@ -37,6 +37,10 @@ struct RunMetadata {
   // One label per prescribed motion, "<set>_<comp>" (e.g. "top_y"), and one name per probe.
   // Readings carry M reactions and M + 3·P displacements (each probe's mean ux, uy, uz).
   std::vector<std::string> motion_names, probe_names;
+  // Particle runs: the radius of every node (written as /geometry/radius, shown in the XDMF as a
+  // second grid of points with a radius attribute), and the particle energy columns.  Empty for
+  // the lattice.
+  std::vector<double> particle_radius;
 };
 
 class ResultsWriter {
@@ -85,6 +89,6 @@ class ResultsWriter {
 // exposed for tests).  `h5_name` is the HDF5 file name relative to the XDMF file.
 std::string results_xdmf(const std::string& h5_name, std::size_t nodes, std::size_t bars,
                          const std::vector<double>& snapshot_times,
-                         const std::vector<std::int64_t>& snapshot_steps);
+                         const std::vector<std::int64_t>& snapshot_steps, bool particles = false);
 
 }  // namespace ldem

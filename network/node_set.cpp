@@ -6,7 +6,8 @@
 
 namespace ldem {
 
-std::vector<std::uint32_t> select_nodes(const Network& net, const NodeSetSpec& spec) {
+std::vector<std::uint32_t> select_nodes(const Network& net, const NodeSetSpec& spec,
+                                        const std::vector<double>* radius) {
   const auto& nd = net.nodes;
   const std::size_t n = nd.size();
   // Positions are built from integer multiples of the spacing: a relative tolerance well below
@@ -22,6 +23,20 @@ std::vector<std::uint32_t> select_nodes(const Network& net, const NodeSetSpec& s
       for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<std::uint32_t>(i);
       break;
     case NodeSetSpec::Kind::face: {
+      if (radius != nullptr) {
+        // Outermost surface point of each particle along the axis, on the face's side.
+        const double sign = spec.side == 0 ? -1.0 : 1.0;
+        double extreme = -std::numeric_limits<double>::infinity();
+        for (std::size_t i = 0; i < n; ++i) {
+          extreme = std::max(extreme, sign * coord(spec.axis, i) + (*radius)[i]);
+        }
+        for (std::size_t i = 0; i < n; ++i) {
+          if (extreme - (sign * coord(spec.axis, i) + (*radius)[i]) <= 1e-6 * (*radius)[i]) {
+            out.push_back(static_cast<std::uint32_t>(i));
+          }
+        }
+        break;
+      }
       const double plane = spec.side == 0 ? net.box_min[spec.axis] : net.box_max[spec.axis];
       for (std::size_t i = 0; i < n; ++i) {
         if (std::abs(coord(spec.axis, i) - plane) <= tol)

@@ -22,6 +22,11 @@ struct NodeSetSpec {
 };
 
 // Sorted node indices; may be empty (the caller reports an empty set as an input error).
-std::vector<std::uint32_t> select_nodes(const Network& net, const NodeSetSpec& spec);
+// With `radius` (particles: one per node), a face selects the particles whose surface touches
+// the bounding box of all particle surfaces on that side (within 1e-6 of the particle's radius:
+// the packing generator leaves wall-tangent particles 1e-12·r from the wall); box and point
+// select by centre as for lattice nodes.
+std::vector<std::uint32_t> select_nodes(const Network& net, const NodeSetSpec& spec,
+                                        const std::vector<double>* radius = nullptr);
 
 }  // namespace ldem
