@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite, as CI runs it:
 #   1. set up and build (Release, warnings are errors);
-#   2. every test (ctest);
+#   2. every test (ctest) except those labelled "manual" (the loop's full self-test, ~25 min:
+#      ctest --test-dir build -L manual runs it);
 #   3. the code is formatted with the root .clang-format;
 #   4. the quick tests (Catch tag [slow] excluded) once more under AddressSanitizer + UBSan.
 set -euo pipefail
@@ -9,7 +10,7 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 
 echo "[test] ctest (Release)"
-ctest --test-dir build --output-on-failure -j "$(nproc)" --timeout 900
+ctest --test-dir build --output-on-failure -j "$(nproc)" --timeout 900 -LE manual
 
 echo "[test] clang-format"
 files=$(git ls-files '*.cpp' '*.hpp' 2>/dev/null || find . -name '*.cpp' -o -name '*.hpp')
@@ -20,5 +21,5 @@ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLDEM_SANIT
   -DLDEM_WERROR=ON >/dev/null
 cmake --build build-asan -j "$(nproc)"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-ctest --test-dir build-asan --output-on-failure -j "$(nproc)" --timeout 900 -LE slow
+ctest --test-dir build-asan --output-on-failure -j "$(nproc)" --timeout 900 -LE "slow|manual"
 echo "[test] all done"

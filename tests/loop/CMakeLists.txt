@@ -13,6 +13,13 @@ set_tests_properties(loop/cli_errors PROPERTIES TIMEOUT 60)
 add_test(NAME loop/scaling COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_scaling.py $<TARGET_FILE:ldem>)
 set_tests_properties(loop/scaling PROPERTIES LABELS slow TIMEOUT 300)
 
-# The self-test: planted effects in synthetic data made with ldem (minutes).
+# The self-test: planted effects in synthetic data made with ldem.  The full set (7 planted cases,
+# ~25 minutes on 2 cores) is labelled "manual" and left out of CI (scripts/test.sh); CI runs two of
+# them: a library effect that must be selected with its parameter recovered (softening shape), and
+# the effect outside the library that must come back as an unexplained structured residual.
 add_test(NAME loop/selftest COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_selftest.py $<TARGET_FILE:ldem>)
-set_tests_properties(loop/selftest PROPERTIES LABELS slow TIMEOUT 1800)
+set_tests_properties(loop/selftest PROPERTIES LABELS "slow;manual" TIMEOUT 3600)
+add_test(NAME loop/selftest_ci
+         COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_selftest.py $<TARGET_FILE:ldem>
+                 --only softening_shape,self_weight)
+set_tests_properties(loop/selftest_ci PROPERTIES LABELS slow TIMEOUT 1500)
