@@ -247,7 +247,9 @@ class NotAvailable(Effect):
 
 
 EFFECTS = [Compliance(), SofteningShape(), Heterogeneity(), Grading(), Poisson(),
-           NotAvailable("rate_dependence", "no rate-dependent bar law in ldem yet (and the quasi-static solver has "
-                        "no time); needs data at several rates", "residual correlated with the loading rate"),
-           NotAvailable("mohr_coulomb", "no shear/compression failure of bars (Mohr-Coulomb) in ldem yet",
+           NotAvailable("rate_dependence", "needs data at several strain rates and a builder for them: ldem's "
+                        "material.rate_dependence (DIF at the test's nominal rate) is not wired into the "
+                        "loop, whose builders are quasi-static (no time)", "residual correlated with the loading rate"),
+           NotAvailable("mohr_coulomb", "no shear/compression failure of lattice bars in ldem yet (a lattice in "
+                        "uniaxial compression has no peak: its axial columns never fail)",
                         "compression-dominated tests too strong")]
