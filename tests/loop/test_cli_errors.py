@@ -49,5 +49,16 @@ rc, err = run(bad, ldem)
 check("malformed dataset: exit 2 with the DatasetError naming file and key",
       rc == 2 and err.startswith("error: experiment.toml: specimens.half_notched.notch_dept"), (rc, err))
 shutil.rmtree(tmp, ignore_errors=True)
-print(f"{3 - failed} passed, {failed} failed")
+# the same through the C++ command line: `ldem loop` execs this script with the binary as simulator
+out = tempfile.mkdtemp(prefix="ldem_loop_cli_")
+p = subprocess.run([ldem, "loop", os.path.join(MEASURED, "rae2021_rock_strength"), "--out", out],
+                   capture_output=True, text=True)
+check("ldem loop: exit 2 naming the unsupported kind", p.returncode == 2 and "dataset kind" in p.stderr,
+      (p.returncode, p.stderr))
+p = subprocess.run([ldem, "loop", os.path.join(tmp, "no_such_dataset"), "--out", out],
+                   capture_output=True, text=True)
+check("ldem loop: exit 2 for a missing folder", p.returncode == 2 and "error:" in p.stderr,
+      (p.returncode, p.stderr))
+shutil.rmtree(out, ignore_errors=True)
+print(f"{5 - failed} passed, {failed} failed")
 sys.exit(1 if failed else 0)
