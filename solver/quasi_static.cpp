@@ -47,8 +47,11 @@ struct QuasiStaticSolver::Impl {
   std::vector<double> old_factor;
   // Anderson acceleration of the secant iteration (see solve_to): the iterate is the softening
   // excess h = max(0, ε_max − ε_p)/ε_p of every bar, with the last kAndersonDepth differences.
+  // df/dg hold kAndersonDepth columns, allocated once; `anderson_count` are in use, the oldest
+  // at `anderson_oldest` (a ring, so an iteration allocates nothing).
   std::vector<double> h_in, h_out, f_prev, g_mix_prev;
   std::vector<std::vector<double>> df, dg;
+  std::size_t anderson_count = 0, anderson_oldest = 0;
   // Iteration state.
   std::vector<double> factor;  // secant ratio of each bar in the current solve
   std::vector<double> trial_history;
@@ -58,7 +61,6 @@ struct QuasiStaticSolver::Impl {
   double lambda = 0.0;
   // Committed state for the work integral.
   std::vector<double> u_prev, g_prev;
-  double control_prev = 0.0;
 };
 
 namespace {
@@ -456,8 +458,14 @@ bool QuasiStaticSolver::solve_to(double target, int& iterations, double& residua
   m.f_prev.assign(m.bars, 0.0);
   m.g_mix_prev.assign(m.bars, 0.0);
   for (std::size_t b = 0; b < m.bars; ++b) m.h_in[b] = excess(b, m.trial_history[b]);
-  m.df.clear();
-  m.dg.clear();
+  m.df.resize(kAndersonDepth);
+  m.dg.resize(kAndersonDepth);
+  for (int i = 0; i < kAndersonDepth; ++i) {
+    m.df[i].resize(m.bars);
+    m.dg[i].resize(m.bars);
+  }
+  m.anderson_count = 0;
+  m.anderson_oldest = 0;
   double best_residual = std::numeric_limits<double>::infinity();
   cholmod_dense* rhs_dense =
       cholmod_allocate_dense(static_cast<std::size_t>(m.kff.rows()), 1,
@@ -555,25 +563,26 @@ bool QuasiStaticSolver::solve_to(double target, int& iterations, double& residua
     // Anderson step on the softening excess: g = G(h_in) (this iteration's trial history),
     // f = g − h_in; the next iterate mixes the last differences so that the linearised residual
     // is smallest.  Reset to the plain iteration when the residual grows (a branch switch).
-    if (residual > 2.0 * best_residual) {
-      m.df.clear();
-      m.dg.clear();
-    }
+    const bool reset = residual > 2.0 * best_residual;
+    if (reset) m.anderson_count = 0;
     best_residual = std::min(best_residual, residual);
-    const bool first = it == 0 || (m.df.empty() && m.dg.empty() && residual > 2.0 * best_residual);
     for (std::size_t b = 0; b < m.bars; ++b) m.h_out[b] = excess(b, m.trial_history[b]);
-    if (!first && it > 0) {
-      std::vector<double> dfk(m.bars), dgk(m.bars);
+    if (it > 0 && !reset) {
+      // The new difference column replaces the oldest once the ring is full.
+      std::size_t slot;
+      if (m.anderson_count < static_cast<std::size_t>(kAndersonDepth)) {
+        slot = (m.anderson_oldest + m.anderson_count) % kAndersonDepth;
+        ++m.anderson_count;
+      } else {
+        slot = m.anderson_oldest;
+        m.anderson_oldest = (m.anderson_oldest + 1) % kAndersonDepth;
+      }
+      std::vector<double>& dfk = m.df[slot];
+      std::vector<double>& dgk = m.dg[slot];
       for (std::size_t b = 0; b < m.bars; ++b) {
         const double f = m.h_out[b] - m.h_in[b];
         dfk[b] = f - m.f_prev[b];
         dgk[b] = m.h_out[b] - m.g_mix_prev[b];
-      }
-      m.df.push_back(std::move(dfk));
-      m.dg.push_back(std::move(dgk));
-      if (static_cast<int>(m.df.size()) > kAndersonDepth) {
-        m.df.erase(m.df.begin());
-        m.dg.erase(m.dg.begin());
       }
     }
     for (std::size_t b = 0; b < m.bars; ++b) {
@@ -582,18 +591,20 @@ bool QuasiStaticSolver::solve_to(double target, int& iterations, double& residua
     }
     std::vector<double>& h_next = m.h_in;
     h_next = m.h_out;
-    const std::size_t depth = m.df.size();
+    const std::size_t depth = m.anderson_count;
+    // Column i of the mixing, oldest first.
+    auto column = [&](std::size_t i) { return (m.anderson_oldest + i) % kAndersonDepth; };
     if (depth > 0) {
       // Normal equations (ΔFᵀΔF + δI) γ = ΔFᵀ f, δ a relative 1e-10 of the diagonal.
       double a[kAndersonDepth][kAndersonDepth] = {}, r[kAndersonDepth] = {};
       for (std::size_t i = 0; i < depth; ++i) {
         for (std::size_t j = 0; j <= i; ++j) {
           double sum = 0.0;
-          for (std::size_t b = 0; b < m.bars; ++b) sum += m.df[i][b] * m.df[j][b];
+          for (std::size_t b = 0; b < m.bars; ++b) sum += m.df[column(i)][b] * m.df[column(j)][b];
           a[i][j] = a[j][i] = sum;
         }
         double sum = 0.0;
-        for (std::size_t b = 0; b < m.bars; ++b) sum += m.df[i][b] * m.f_prev[b];
+        for (std::size_t b = 0; b < m.bars; ++b) sum += m.df[column(i)][b] * m.f_prev[b];
         r[i] = sum;
       }
       for (std::size_t i = 0; i < depth; ++i) a[i][i] *= 1.0 + 1e-10;
@@ -619,7 +630,7 @@ bool QuasiStaticSolver::solve_to(double target, int& iterations, double& residua
         }
         for (std::size_t b = 0; b < m.bars; ++b) {
           double h = m.h_out[b];
-          for (std::size_t i = 0; i < depth; ++i) h -= gamma[i] * m.dg[i][b];
+          for (std::size_t i = 0; i < depth; ++i) h -= gamma[i] * m.dg[column(i)][b];
           // Never less softening than the plain iterate: the secant iteration climbs towards
           // the stable equilibrium, and an extrapolation that retreats from it converges to the
           // unstable one with less damage (measured on cases/06: 224 N instead of the explicit
@@ -679,7 +690,6 @@ void QuasiStaticSolver::commit(double target) {
   state_.integrals.external_work += dw;
   state_.integrals.max_external_work =
       std::max(state_.integrals.max_external_work, std::abs(state_.integrals.external_work));
-  m.control_prev = target;
   state_.time = pseudo_time;
 }
 
@@ -725,37 +735,12 @@ QuasiStaticStep QuasiStaticSolver::advance() {
   Impl& m = *impl_;
   QuasiStaticStep rec;
   rec.step = step_ + 1;
-  const double start = m.control_prev;
   const double end = settings_.final_control * static_cast<double>(step_ + 1) /
                      static_cast<double>(settings_.steps);
-  // Walk from start to end in sub-increments; an increment that does not converge is halved.
-  double reached = start;
-  int depth = 0;
-  double increment = end - start;
-  while (reached != end) {
-    double target = reached + increment;
-    if ((increment > 0.0 && target > end) || (increment < 0.0 && target < end)) target = end;
-    int iterations = 0;
-    double residual = 0.0;
-    const bool ok = solve_to(target, iterations, residual);
-    rec.iterations += iterations;
-    if (!ok && depth < settings_.max_halvings) {
-      // Back to the committed state's secant ratios before retrying a smaller increment.
-      const Bars& bars = net_.bars;
-      for (std::size_t b = 0; b < m.bars; ++b) {
-        m.factor[b] = m.strain[b] <= 0.0 ? 1.0
-                                         : std::max(bars.law(b).integrity(state_.max_strain[b]),
-                                                    kResidualStiffness);
-      }
-      increment *= 0.5;
-      ++depth;
-      continue;
-    }
-    if (!ok) rec.converged = false;
-    rec.residual = std::max(rec.residual, residual);
-    commit(target);
-    reached = target;
-  }
+  double residual = 0.0;
+  rec.converged = solve_to(end, rec.iterations, residual);
+  rec.residual = residual;
+  commit(end);
   ++step_;
   state_.step = step_;
   measure();

@@ -58,7 +58,6 @@ struct QuasiStaticSettings {
   // (validation/quasi_static/compare_explicit.py).
   int max_iterations = 100;
   double tolerance = 1e-4;  // relative out-of-balance force at convergence
-  int max_halvings = 0;     // an unconverged increment may be split in two, at most this deep
   std::vector<std::uint32_t> control_nodes, control_reference;  // C and R (R may be empty)
   int control_component = 0;
   double final_control = 0.0;                                // [m], ≠ 0
@@ -72,9 +71,9 @@ struct QuasiStaticStep {
   int step = 0;
   double load_factor = 0.0;
   double control = 0.0;
-  int iterations = 0;     // secant iterations, all sub-increments of the step together
+  int iterations = 0;     // secant iterations of the step
   double residual = 0.0;  // relative out-of-balance force at the end of the step
-  bool converged = true;  // false when the smallest sub-increment still did not converge
+  bool converged = true;  // false when the step was accepted after max_iterations
 };
 
 class QuasiStaticSolver {
