@@ -44,3 +44,8 @@ set_tests_properties(loop/plate PROPERTIES LABELS slow TIMEOUT 300)
 # The dynamic_strength loop: censoring, the rate fit, the folds, one whole loop on a 4 x 8 plate (~20 s).
 add_test(NAME loop/strength COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_strength.py $<TARGET_FILE:ldem>)
 set_tests_properties(loop/strength PROPERTIES TIMEOUT 120)
+
+# The self-test of the bars' compressive failure (mohr_coulomb), planted in a synthetic Brazilian disc: the one
+# kind where the candidate acts (114 s on the loaded 2-core machine).
+add_test(NAME loop/selftest_disc COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_selftest_disc.py $<TARGET_FILE:ldem>)
+set_tests_properties(loop/selftest_disc PROPERTIES LABELS slow TIMEOUT 600)
