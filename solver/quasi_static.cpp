@@ -35,16 +35,19 @@ struct QuasiStaticSolver::Impl {
   std::vector<int> rhs_row;
   std::vector<double> rhs_value;
   SpMat kff;
-  // CHOLMOD's simplicial LDLᵀ of K_FF, refactorised at the start of every increment and then
-  // modified by rank-k updates/downdates (cholmod_updown) for the few bars whose secant changes in
-  // an iteration: one secant iteration then costs a fraction of a factorisation (on cases/06 a
-  // refactorisation is ~10 ms, an iteration's updates well under 1 ms).
+  // CHOLMOD's simplicial LDLᵀ of K_FF, kept equal to the current secant ratios by rank-k
+  // updates/downdates (cholmod_updown) for the few bars whose secant changes between solves, in an
+  // iteration and from one increment to the next, and refactorised only where many bars changed
+  // or every kModificationsPerRefactorisation rounds (bring_factor in solve_to).  On the loop's 28
+  // x 8 beam a refactorisation costs ~6 ms, the updates of an iteration ~1 ms.
   cholmod_common cc;
   cholmod_factor* factor_L = nullptr;
   std::vector<int> inverse_perm;  // free DOF → row of the permuted factor
   CheckedLLT check;
   std::vector<std::size_t> changed;  // scratch: bars whose secant ratio changed
   std::vector<double> old_factor;
+  bool factorised = false;  // a numeric factorisation exists
+  int modifications = 0;    // rounds of updates/downdates since the last refactorisation
   // Anderson acceleration of the secant iteration (see solve_to): the iterate is the softening
   // excess h = max(0, ε_max − ε_p)/ε_p of every bar, with the last kAndersonDepth differences.
   // df/dg hold kAndersonDepth columns, allocated once; `anderson_count` are in use, the oldest
@@ -72,6 +75,10 @@ namespace {
 // the cost sits in a few hundred iterations of a geometric tail; mixing the last 3 iterates
 // removes most of it.
 constexpr int kAndersonDepth = 3;
+
+// Refactorise after this many rounds of updates/downdates (across steps), which bounds the
+// round-off that repeated modifications of the factor accumulate.
+constexpr int kModificationsPerRefactorisation = 25;
 
 int dof_of(std::uint32_t node, int component) {
   return 3 * static_cast<int>(node) + component;
@@ -393,6 +400,8 @@ bool QuasiStaticSolver::solve_to(double target, int& iterations, double& residua
           "non-positive pivot)");
     }
     m.old_factor = m.factor;
+    m.modifications = 0;
+    m.factorised = true;
   };
   // Rank-k modification of the factor for the bars whose secant ratio changed since it was last
   // factorised or modified: K += Σ Δk_b·w_b w_bᵀ, w_b = (n_b at A, −n_b at B) on the free DOFs.
@@ -450,7 +459,30 @@ bool QuasiStaticSolver::solve_to(double target, int& iterations, double& residua
     cholmod_free_sparse(&c, &m.cc);
     return ok != 0 && m.cc.status == CHOLMOD_OK;
   };
-  refactorise();
+  // Bring the factor to the secant ratios m.factor: nothing to do if none changed since it was
+  // made (the elastic branch, a step that only unloads); otherwise update/downdate the changed
+  // bars, or refactorise where many changed or when it is due.
+  auto bring_factor = [&] {
+    if (!m.factorised) {
+      refactorise();
+      return;
+    }
+    m.changed.clear();
+    for (std::size_t b = 0; b < m.bars; ++b) {
+      if (m.factor[b] != m.old_factor[b]) m.changed.push_back(b);
+    }
+    if (m.changed.empty()) return;
+    // Many bars at once (a cascade of breaking bars): refactorise, cheaper than many updates and
+    // exact where downdates would take the factor towards a nearly singular matrix.
+    if (m.modifications + 1 >= kModificationsPerRefactorisation || m.changed.size() > m.bars / 10) {
+      refactorise();
+    } else if (!modify(true) || !modify(false)) {
+      refactorise();  // a downdate that lost definiteness to round-off: start afresh
+    } else {
+      ++m.modifications;
+    }
+  };
+  bring_factor();
   // Anderson state: the excess h that built the current factor.
   auto excess = [&](std::size_t b, double history) {
     const double ep = bars.peak_strain[b];
@@ -661,17 +693,7 @@ bool QuasiStaticSolver::solve_to(double target, int& iterations, double& residua
       const double history = h_next[b] > 0.0 ? ep * (1.0 + h_next[b]) : m.trial_history[b];
       m.factor[b] = std::max(bars.law(b).integrity(history), kResidualStiffness);
     }
-    // Bring the factor to the new secant ratios: refactorise every 25 iterations (bounds the
-    // round-off of repeated modifications), otherwise update/downdate the changed bars.
-    m.changed.clear();
-    for (std::size_t b = 0; b < m.bars; ++b) {
-      if (m.factor[b] != m.old_factor[b]) m.changed.push_back(b);
-    }
-    if ((it + 1) % 25 == 0 || m.changed.size() > m.bars / 10) {
-      refactorise();
-    } else if (!modify(true) || !modify(false)) {
-      refactorise();  // a downdate that lost definiteness to round-off: start afresh
-    }
+    bring_factor();
   }
   return false;
 }
