@@ -2,7 +2,8 @@
 """ldem loop: measured dataset -> simulated test -> fit -> residual -> candidate effects -> report (issue 6).
 
     /usr/bin/python3 loop/ldem_loop.py DATASET_DIR --ldem PATH_TO_LDEM --out OUT_DIR [--jobs 2]
-                                       [--resolution coarse|normal] [--cache DIR] [--effects a,b]
+                                       [--resolution auto|test|coarse|normal] [--budget MINUTES]
+                                       [--cache DIR] [--effects a,b]
 
 Exit status: 0 success; 2 a bad dataset or one the loop cannot simulate (the message names the file, key,
 value, or the kind and what is supported); 1 a failed simulation (with the tail of ldem's stderr).
@@ -18,6 +19,7 @@ sys.path.insert(0, HERE)
 sys.path.insert(0, os.path.join(HERE, "..", "validation", "measured"))
 
 from dataset import DatasetError  # noqa: E402
+from ldemloop.budget import DEFAULT_BUDGET_MIN  # noqa: E402
 from ldemloop.run import run_loop  # noqa: E402
 from ldemloop.simulate import SimulationError  # noqa: E402
 from ldemloop.specimens import UnsupportedError  # noqa: E402
@@ -29,14 +31,19 @@ def main(argv=None) -> int:
     ap.add_argument("--ldem", required=True, help="path of the ldem binary")
     ap.add_argument("--out", required=True)
     ap.add_argument("--jobs", type=int, default=2, help="simulations at once (at most 2)")
-    ap.add_argument("--resolution", choices=("test", "coarse", "normal"), default="normal",
-                    help="lattice: test (self-tests), coarse (measured data in minutes), normal")
+    ap.add_argument("--resolution", choices=("auto", "test", "coarse", "normal"), default="auto",
+                    help="lattice: auto (default: the finest whose estimated loop time fits --budget, from a timed "
+                         "probe run on the test lattice), test (self-tests), coarse, normal")
+    ap.add_argument("--budget", type=float, default=DEFAULT_BUDGET_MIN, metavar="MINUTES",
+                    help=f"loop time budget of --resolution auto (default {DEFAULT_BUDGET_MIN:g} min)")
     ap.add_argument("--cache", default=None, help="directory of the run cache (default OUT_DIR)")
     ap.add_argument("--effects", default=None, help="comma-separated subset of the candidate effects")
     a = ap.parse_args(argv)
     try:
+        if not a.budget > 0:
+            ap.error(f"--budget: = {a.budget:g} min must be positive")
         run_loop(a.dataset, a.ldem, a.out, a.jobs, a.resolution, a.cache,
-                 only_effects=a.effects.split(",") if a.effects else None)
+                 only_effects=a.effects.split(",") if a.effects else None, budget_min=a.budget)
     except DatasetError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -8,7 +8,7 @@ import os
 
 import numpy as np
 
-from . import metrics, selection
+from . import budget, metrics, selection
 from .simulate import LOG_LCH_STEP
 
 
@@ -205,5 +205,10 @@ def write(out_dir, rep, obs, initial, before, after, sel, paths=None):
         + (f", CMOD gauge {g['cmod_gauge_length']:.4g} m" if g.get("cmod_gauge_length") else "")
         + (f" ({'; '.join(g['notes'])})" if g["notes"] else "") for s, g in rep["lattice"]["specimens"].items()),
           "", f"simulations: {rep['simulations']}; wall time {rep['wall_time_s']} s", ""]
+    choice = rep["lattice"].get("choice") or {}
+    if choice.get("mode") == "auto":
+        est = choice["estimated_loop_min"].get(choice["chosen"])
+        L += [budget.describe(choice) + f"; measured: {rep['wall_time_s'] / 60.0:.1f} min against the estimated "
+              f"{est:g} min.", ""]
     with open(os.path.join(out_dir, "report.md"), "w") as f:
         f.write("\n".join(L))

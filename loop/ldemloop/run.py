@@ -13,6 +13,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
+from . import budget as budget_mod
 from . import effects as effects_mod
 from . import metrics, report, selection
 from .fit import Problem, material_params
@@ -140,9 +141,29 @@ def _evaluate(problem: Problem, theta: dict, effect, anchor=None):
     return out
 
 
-def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="normal", cache_dir=None, log=print,
-             only_effects=None):
-    """The whole loop. Raises DatasetError / UnsupportedError (exit 2) or SimulationError (exit 1)."""
+def _probe_wall(model, l_ch):
+    """Simulate (or find in the cache) the base model at the l_ch node nearest l_ch and return ldem's wall
+    time of that run in s (summary.json, so a cached run gives its original time). An infeasible node
+    (snap-back) moves to a 4x more ductile one, at most 4 times."""
+    import hashlib
+    import json
+    for _ in range(5):
+        node = node_of(l_ch)
+        r = model.normalised(node, {})
+        if not isinstance(r, Infeasible):
+            text, _ = model._case(node, {})
+            key = hashlib.sha1(text.encode()).hexdigest()[:16]
+            with open(os.path.join(model.runner.root, key, "result", "summary.json")) as f:
+                return float(json.load(f)["wall_seconds"])
+        l_ch *= 4.0
+    raise UnsupportedError("resolution auto: the probe run of the base model is infeasible (snap-back) at the "
+                           "starting values and 4 more ductile l_ch nodes")
+
+
+def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=None, log=print,
+             only_effects=None, budget_min=budget_mod.DEFAULT_BUDGET_MIN):
+    """The whole loop. Raises DatasetError / UnsupportedError (exit 2) or SimulationError (exit 1).
+    resolution "auto": the finest lattice whose estimated loop time fits budget_min (budget.py)."""
     from dataset import load_dataset   # validation/measured/dataset.py (on sys.path, see ldem_loop.py)
     t0 = time.time()
     ds = load_dataset(dataset_dir)
@@ -150,7 +171,7 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="normal", cache_dir=
     if hasattr(builder, "run_loop"):
         # a kind with its own loop (tables of strengths, not curves): ldemloop/strength.py
         return builder.run_loop(ds, ldem, out_dir, jobs=jobs, resolution=resolution, cache_dir=cache_dir, log=log,
-                                only_effects=only_effects)
+                                only_effects=only_effects, budget_min=budget_min)
     obs = observations(ds, builder)
     mats = sorted({o.material for o in obs})
     if len(mats) != 1:
@@ -160,22 +181,33 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="normal", cache_dir=
     mp = material_params(material, mats[0], ds.kind)
     os.makedirs(out_dir, exist_ok=True)
     runner = Runner(ldem, cache_dir or out_dir, jobs)
-    geoms, models = {}, {}
     start = dict(mp.fixed)
     start.update({p.name: p.start for p in mp.free})
     density = material["density"].value if "density" in material and material["density"].value else 2400.0
-    for spec in sorted({o.specimen for o in obs}):
-        g = builder.geometry(ds.specimens[spec], ds.loading_for(spec), resolution)
-        geoms[spec] = g
+    specimens = sorted({o.specimen for o in obs})
+
+    def model_for(spec, res):
+        g = builder.geometry(ds.specimens[spec], ds.loading_for(spec), res)
         lo = {p.name: p.lo for p in mp.free}
         hi = {p.name: p.hi for p in mp.free}
         ft_min = lo.get("tensile_strength", start["tensile_strength"])
         e_max = hi.get("young_modulus", start["young_modulus"])
         fc, steps = _final_control([o for o in obs if o.specimen == spec], g,
                                    start["tensile_strength"] / start["young_modulus"], ft_min / e_max, builder)
-        models[spec] = SpecimenModel(spec, builder, g, runner, fc, steps, density)
         g.run_control = {"steps": steps, "final_cmod_normalised": fc, "reference_E": E_REF,
                          "reference_peak_strain": EPS_REF}
+        return g, SpecimenModel(spec, builder, g, runner, fc, steps, density)
+
+    choice = None
+    if resolution == "auto":
+        start_lch = start["young_modulus"] * start["fracture_energy"] / start["tensile_strength"] ** 2
+        resolution, choice = budget_mod.pick(
+            lambda s: _probe_wall(model_for(s, budget_mod.RESOLUTIONS[0])[1], start_lch),
+            lambda s, r: int(np.prod(builder.geometry(ds.specimens[s], ds.loading_for(s), r).modules)),
+            specimens, budget_min, log)
+    geoms, models = {}, {}
+    for spec in specimens:
+        geoms[spec], models[spec] = model_for(spec, resolution)
     ctx = effects_mod.Context(ds.kind, obs, ds.materials, geoms)
     problem = Problem(obs, models, mp, ctx)
     log(f"{ds.name}: kind {ds.kind}, {len(obs)} observation(s), fit {[p.name for p in mp.free]}, "
@@ -269,6 +301,7 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="normal", cache_dir=
                     f" deg (measured {p.get('kink_angle_measured_deg', float('nan')):.1f} deg)")
     rep = report.build(ds, obs, geoms, resolution, mp, start, initial, base, base_eval, base_score, score_part,
                        cands, sel, after, after_eval, verdict, runner, time.time() - t0)
+    rep["lattice"]["choice"] = choice or {"mode": "explicit", "chosen": resolution}
     if paths_before is not None:
         rep["paths"] = {"base": report._clean(paths_before), "selected": report._clean(paths_after),
                         "note": "crack paths are held out; the stress-intensity factors along them are not "

@@ -116,7 +116,8 @@ class DynamicStrength:
         return read
 
     # ---- the loop on one dataset ----------------------------------------------------------------------------
-    def run_loop(self, ds, ldem, out_dir, jobs=2, resolution="coarse", cache_dir=None, log=print, only_effects=None):
+    def run_loop(self, ds, ldem, out_dir, jobs=2, resolution="coarse", cache_dir=None, log=print, only_effects=None,
+                 budget_min=15.0):
         from .simulate import Runner   # here: simulate imports specimens, which registers this builder
         from .specimens import UnsupportedError
         t0 = time.time()
@@ -130,6 +131,24 @@ class DynamicStrength:
             raise UnsupportedError(f"dynamic_strength: held-out materials without calibration rows: {missing}")
         geoms, ucs_ref, check, fitted = {}, {}, {}, {}
         spec_name = rows["calibration"][0]["specimen"]
+        choice = None
+        if resolution == "auto":
+            # probe: the first material's reference run on the coarsest lattice; the loop makes 3 runs per material
+            # (reference, check at the fit, rate check), so runs_per_specimen = 3 x materials
+            from . import budget
+
+            def probe(_spec):
+                m0 = mats[0]
+                props = ds.materials[m0]
+                dens = props["density"].value if "density" in props and props["density"].value else 2500.0
+                t = time.time()
+                self._run(runner, self.geometry(ds.specimens[spec_name], budget.RESOLUTIONS[0]), f"{m0}_ref",
+                          props["young_modulus"].value, dens, EPS0)
+                return time.time() - t
+
+            resolution, choice = budget.pick(
+                probe, lambda _s, r: int(np.prod(self.geometry(ds.specimens[spec_name], r).modules)), [spec_name],
+                budget_min, log, runs_per_specimen=3 * len(mats))
         g = self.geometry(ds.specimens[spec_name], resolution)
         for m in mats:
             props = ds.materials[m]
@@ -207,6 +226,7 @@ class DynamicStrength:
         log(f"  rate_dependence: CV rms {_rms(oof):.4f} score {cands[0]['score']:.4f} (base {base_score:.4f}); "
             f"verdict: {verdict}")
         rep = {"dataset": ds.name, "kind": ds.kind, "resolution": resolution, "lattice": g.describe(),
+               "resolution_choice": choice or {"mode": "explicit", "chosen": resolution},
                "metric": "RMS of the relative strength residual (censored rows: one-sided)",
                "fixed": {"lattice_poisson_ratio": 0.25, "ultimate_ratio_k_r": K_R, "compressive_strength_ratio_c": C_BAR,
                          "compressive_fracture_energy_ratio_g": C_BAR ** 2},
@@ -326,6 +346,10 @@ def _write_md(out_dir, rep):
                      f"on all rows ε̇₀ = {p['reference_strain_rate_per_s']:.3g} /s, n = {p['exponent']:.3g} |")
     L += ["", f"Verdict: **{rep['verdict']}**. Runs {rep['runs']} (cache hits {rep['cache_hits']}), "
           f"{rep['wall_seconds']} s."]
+    choice = rep.get("resolution_choice") or {}
+    if choice.get("mode") == "auto":
+        from . import budget
+        L += ["", budget.describe(choice) + "."]
     with open(os.path.join(out_dir, "report.md"), "w") as fh:
         fh.write("\n".join(L) + "\n")
 

@@ -5,6 +5,10 @@ set(LOOP_PY /usr/bin/python3)
 add_test(NAME loop/metrics COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_metrics.py)
 set_tests_properties(loop/metrics PROPERTIES TIMEOUT 60)
 
+# --resolution auto: the time estimate by hand, the choice within the budget, --budget refused if <= 0 (< 2 s).
+add_test(NAME loop/budget COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_budget.py)
+set_tests_properties(loop/budget PROPERTIES TIMEOUT 60)
+
 # Unsupported kinds and malformed datasets exit with status 2 and a message (no simulation).
 add_test(NAME loop/cli_errors COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_errors.py $<TARGET_FILE:ldem>)
 set_tests_properties(loop/cli_errors PROPERTIES TIMEOUT 60)
