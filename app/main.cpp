@@ -2,7 +2,8 @@
 //
 //   ldem run [CASE.toml] [--out DIR] [--set key=value ...] [--threads N] [--restart DIR]
 //   ldem info [CASE.toml] [--set key=value ...]
-//   ldem loop DATASET_DIR [--out DIR] [--jobs N] [--resolution coarse|normal] [--effects a,b]
+//   ldem loop DATASET_DIR [--out DIR] [--jobs N] [--resolution auto|test|coarse|normal]
+//             [--budget MINUTES] [--effects a,b]
 //
 // `loop` confronts the model with a measured dataset (validation/measured/FORMAT.md): it runs
 // loop/ldem_loop.py with this binary as the simulator (the loop's code is Python: numpy/scipy
@@ -73,8 +74,9 @@ int main(int argc, char** argv) {
   info->add_option("case", info_case, "Case file (TOML); the embedded default case if omitted");
   info->add_option("--set", info_set, "Override a case key: dotted.key=toml_value (repeatable)");
 
-  std::string loop_dataset, loop_out, loop_resolution = "normal", loop_effects;
+  std::string loop_dataset, loop_out, loop_resolution = "auto", loop_effects;
   int loop_jobs = 2;
+  double loop_budget = 15.0;  // minutes; loop/ldemloop/budget.py DEFAULT_BUDGET_MIN
   CLI::App* loop = app.add_subcommand(
       "loop",
       "Fit the model to a measured dataset, trace the residual to a missing effect, report");
@@ -82,8 +84,11 @@ int main(int argc, char** argv) {
       ->required();
   loop->add_option("--out,-o", loop_out, "Output directory (default: out/loop_<dataset folder>)");
   loop->add_option("--jobs,-j", loop_jobs, "Simulations at once (1 or 2)")->check(CLI::Range(1, 2));
-  loop->add_option("--resolution", loop_resolution, "Lattice resolution")
-      ->check(CLI::IsMember({"coarse", "normal"}));
+  loop->add_option("--resolution", loop_resolution,
+                   "Lattice resolution (auto: the finest whose estimated loop time fits --budget)")
+      ->check(CLI::IsMember({"auto", "test", "coarse", "normal"}));
+  loop->add_option("--budget", loop_budget, "Loop time budget of --resolution auto [min]")
+      ->check(CLI::PositiveNumber);
   loop->add_option("--effects", loop_effects, "Comma-separated subset of the candidate effects");
 
   try {
@@ -132,7 +137,9 @@ int main(int argc, char** argv) {
                                     "--jobs",
                                     std::to_string(loop_jobs),
                                     "--resolution",
-                                    loop_resolution};
+                                    loop_resolution,
+                                    "--budget",
+                                    std::to_string(loop_budget)};
       if (!loop_effects.empty()) {
         args.push_back("--effects");
         args.push_back(loop_effects);
