@@ -79,8 +79,9 @@ def pick(probe_run, lattice_modules, specimens, budget_min: float, log=print,
            "model": f"T(r) = {runs_per_specimen:g} runs/specimen x sum of probe wall x (modules(r)/modules({coarsest}))"
                     f"^{COST_EXPONENT:g} (loop/ldemloop/budget.py)"}
     ests = ", ".join(f"{r} {v / 60.0:.1f} min" for r, v in est.items())
-    log(f"  resolution auto (budget {budget_min:g} min): probe {', '.join(f'{s} {w:.1f} s' for s, (w, _) in probes.items())} "
-        f"at {coarsest}; estimated loop {ests} -> {res}" + ("" if fits else " (none fits the budget: the coarsest)"))
+    walls = ", ".join(f"{s} {w:.1f} s" for s, (w, _) in probes.items())
+    log(f"  resolution auto (budget {budget_min:g} min): probe {walls} at {coarsest}; estimated loop {ests} -> {res}"
+        + ("" if fits else " (none fits the budget: the coarsest)"))
     return res, rec
 
 
