@@ -58,6 +58,10 @@ ROOT = os.path.dirname(os.path.dirname(HERE))
 UNIAXIAL = os.path.join(HERE, "uniaxial.toml")
 BRAZILIAN = os.path.join(HERE, "brazilian.toml")
 COMPRESSION = os.path.join(HERE, "compression.toml")
+# The virtual tests per dimension (--dimension): 2D bonded discs, 3D bonded spheres (*_3d.toml).
+TEMPLATES = {2: {"uniaxial": UNIAXIAL, "brazilian": BRAZILIAN, "compression": COMPRESSION},
+             3: {t: os.path.join(HERE, f"{t}_3d.toml")
+                 for t in ("uniaxial", "brazilian", "compression")}}
 
 # Loading rates: nominal strain rates of 10 /s (uniaxial) and 20 /s (Brazilian, closure / D).
 # The uniaxial run ends at ε_y = 3 σ_t/E of the targets (past the tensile peak, which in these
@@ -66,23 +70,67 @@ COMPRESSION = os.path.join(HERE, "compression.toml")
 UNIAXIAL_RATE = 10.0
 COMPRESSION_RATE = 10.0
 BRAZILIAN_RATE = 20.0
+# 3D: the prisms are 60 mm long, three times the 2D ones, so at 10 /s a stress wave crosses them
+# only a few times before the peak, and the start-up transient entered the 10–40% window (at
+# E_b 1837 GPa, λ 0.484: E 70.8 GPa from the window against 72.6 GPa tangent in the steady part,
+# and the softer stage-1 runs were further off, so stage 2's scaling missed E by +22%).  The 3D
+# tests keep the 2D grip speed (0.1 m/s per end): 10/3 /s.  The 3D disc is the 2D disc's size
+# (D = 20 mm): 20 /s as in 2D.
+RATES = {2: {"uniaxial": UNIAXIAL_RATE, "compression": COMPRESSION_RATE, "brazilian": BRAZILIAN_RATE},
+         3: {"uniaxial": UNIAXIAL_RATE / 3, "compression": COMPRESSION_RATE / 3,
+             "brazilian": BRAZILIAN_RATE}}
 SOFTENING_RATIO = 2.0
 STAGE1_STRENGTH = 1000.0
 
 
-def template_geometry():
-    u = tomllib.load(open(UNIAXIAL, "rb"))["particles"]
-    b = tomllib.load(open(BRAZILIAN, "rb"))["particles"]
-    c = tomllib.load(open(COMPRESSION, "rb"))["particles"]
-    lo, hi = u["region"]["min"], u["region"]["max"]
+def template_geometry(dimension=2):
+    """Sizes of the virtual tests.  The loaded section of the prisms is W·t in 2D (t the disc
+    thickness) and W·T in 3D (T the z extent of the box); the 3D Brazilian disc is a cylinder
+    with its axis along z, t its height."""
+    cases = TEMPLATES[dimension]
+    u = tomllib.load(open(cases["uniaxial"], "rb"))["particles"]
+    b = tomllib.load(open(cases["brazilian"], "rb"))["particles"]
+    c = tomllib.load(open(cases["compression"], "rb"))["particles"]
+
+    def prism(q):
+        lo, hi = q["region"]["min"], q["region"]["max"]
+        t = q["thickness"] if dimension == 2 else hi[2] - lo[2]
+        return {"W": hi[0] - lo[0], "H": hi[1] - lo[1], "t": t}
+    disc_t = b["thickness"] if dimension == 2 else b["region"]["height"]
     return {
-        "uniaxial": {"W": hi[0] - lo[0], "H": hi[1] - lo[1], "t": u["thickness"],
-                     "radius": u["radius"], "seed": u.get("seed", 1)},
-        "compression": {"W": c["region"]["max"][0] - c["region"]["min"][0],
-                        "H": c["region"]["max"][1] - c["region"]["min"][1], "t": c["thickness"]},
-        "brazilian": {"D": 2 * b["region"]["radius"], "t": b["thickness"],
+        "uniaxial": prism(u) | {"radius": u["radius"], "seed": u.get("seed", 1)},
+        "compression": prism(c),
+        "brazilian": {"D": 2 * b["region"]["radius"], "t": disc_t,
                       "radius": b["radius"], "seed": b.get("seed", 1)},
     }
+
+
+def platens_at_contact(ldem, case, outdir, sets=()):
+    """--set overrides that put every [[wall]] of a case at the packing's extreme along its
+    normal (the first sphere just touches it at t = 0).  A 3D curved or coarse packing leaves a
+    gap of ~1e-6 m below a nominal platen position; a platen that then meets the specimen while
+    moving books its first contact step's work at once (½ of it not yet stored), and with almost
+    no external work yet the run's runaway check (driver/run.cpp: |balance| > ½ of the energy
+    scale) stops the run at that step (measured on the 3D disc).  One step of the case is run to
+    read the packing (/geometry of results.h5); the particles' overrides in sets apply."""
+    import h5py  # only here: the 2D route does not need it
+    spec = tomllib.load(open(case, "rb"))
+    d = os.path.join(outdir, "packing_" + os.path.splitext(os.path.basename(case))[0])
+    cmd = [ldem, "run", case, "--out", d, "--quiet", "--no-plots", "--threads", "1",
+           "--set", "solver.end_time=1e-12"] + [a for s in sets for a in ("--set", s)]
+    subprocess.run(cmd, capture_output=True, text=True, check=True)
+    with h5py.File(os.path.join(d, "results.h5"), "r") as h:
+        x = h["/geometry/reference_position"][:]
+        r = h["/geometry/radius"][:]
+    out = []
+    for i, w in enumerate(spec.get("wall", [])):
+        n = np.asarray(w["normal"], float)
+        n /= np.linalg.norm(n)
+        p0 = np.asarray(w["point"], float)
+        gap = float(np.min((x - p0) @ n - r))  # > 0: the platen stands off the packing
+        p = p0 + gap * n
+        out.append(f"wall[{i}].point=[{p[0]:.17g}, {p[1]:.17g}, {p[2]:.17g}]")
+    return out
 
 
 def ldem_info(ldem, case, sets=()):
@@ -130,13 +178,35 @@ def packing_descriptors(ldem, case, sets=()):
 
 
 def qu_start(target, desc):
-    """Closed-form start (2D Voigt energy equivalence, see the module docstring)."""
+    """Closed-form start (Voigt energy equivalence, see the module docstring; 3D below)."""
+    if desc["dimension"] == 3:
+        return qu_start_3d(target, desc)
     nu = target["nu"]
     if not nu < 1.0 / 3.0:
         raise ValueError("2D Voigt estimate needs ν < 1/3 (central bonds alone give 1/3)")
     lam = math.sqrt((1 - 3 * nu) / (1 + nu))
     z, phi = desc["coordination"], desc["solid_fraction"]
     eb = math.pi * target["E"] * (3 + lam ** 2) / (2 * z * phi * lam * (1 + lam ** 2))
+    sb = target["bts"] * eb / target["E"]
+    return {"young_modulus": eb, "radius_factor": lam, "tensile_strength": sb}
+
+
+def qu_start_3d(target, desc):
+    """3D Voigt start for the sphere beam bond (seed 003 eqs. 24–32, Qu's uniform-strain energy
+    equivalence, with the bond's own springs).  Equal radii r, L = 2r, R_b = λr:
+      k_n = E_b π R_b²/L = π E_b λ² r/2,  k_s = 12 E_b I/L³ = 3π E_b λ⁴ r/8  ⇒  β = k_s/k_n = 3λ²/4;
+    isotropic 3D averages ⟨n_i n_j n_k n_l⟩ = (δδ + δδ + δδ)/15 give, with A = N_c L²/V =
+    3 Z φ/(2π r) (N_c = Z N/2 bonds, V = N (4/3)π r³/φ),
+      Lamé λ_L = A (k_n − k_s)/15,  μ = A (2k_n + 3k_s)/30,
+      ν = (1 − β)/(4 + β),  E = A k_n (2 + 3β)/(3 (4 + β)) = Z φ E_b λ² (2 + 3β)/(4 (4 + β)).
+    The Voigt ν is at most 1/4 (β = 0: central springs alone), so ν_T = 0.25 would need λ = 0.
+    Real packings are softer in shear than Voigt and give a larger ν (the 2D start missed ν by
+    +44…+58%, README), so the start takes the Voigt λ of ν_T/1.5; stage 1 finds the real λ."""
+    nu = min(target["nu"], 0.25) / 1.5
+    beta = (1 - 4 * nu) / (1 + nu)
+    lam = math.sqrt(4 * beta / 3)
+    z, phi = desc["coordination"], desc["solid_fraction"]
+    eb = 4 * target["E"] * (4 + beta) / (z * phi * lam ** 2 * (2 + 3 * beta))
     sb = target["bts"] * eb / target["E"]
     return {"young_modulus": eb, "radius_factor": lam, "tensile_strength": sb}
 
@@ -157,9 +227,22 @@ def elastic_branch(sig, axial, lateral, test):
 
 
 class VirtualLab:
-    def __init__(self, ldem, outdir, target):
+    def __init__(self, ldem, outdir, target, dimension=2):
         self.ldem, self.outdir, self.target = ldem, outdir, target
-        self.geom = template_geometry()
+        self.dimension = dimension
+        self.geom = template_geometry(dimension)
+        cases = TEMPLATES[dimension]
+        self.TESTS = {"uniaxial": (cases["uniaxial"], "uniaxial_sets", "analyse_uniaxial"),
+                      "brazilian": (cases["brazilian"], "brazilian_sets", "analyse_brazilian"),
+                      "compression": (cases["compression"], "compression_sets",
+                                      "analyse_compression")}
+        # 3D: the platens start at the packing (platens_at_contact); the packing does not
+        # depend on the bond parameters, so once per test.  2D cases keep their own positions.
+        self.platens = {}
+        if dimension == 3:
+            os.makedirs(outdir, exist_ok=True)
+            for t in ("brazilian", "compression"):
+                self.platens[t] = platens_at_contact(ldem, cases[t], outdir)
         self.runs = 0
         self.sim_seconds = 0.0
         self.history = []
@@ -213,8 +296,9 @@ class VirtualLab:
 
     def uniaxial_sets(self, p, stretch=1.0):
         g = self.geom["uniaxial"]
-        v = 0.5 * UNIAXIAL_RATE * g["H"]
-        end = stretch * 3 * self.tension_scale() / self.target["E"] / UNIAXIAL_RATE + 2e-5
+        rate = RATES[self.dimension]["uniaxial"]
+        v = 0.5 * rate * g["H"]
+        end = stretch * 3 * self.tension_scale() / self.target["E"] / rate + 2e-5
         return self._bond_sets(p) + [f"boundary[0].velocity={v:.9g}",
                                      f"boundary[1].velocity={-v:.9g}",
                                      f"solver.end_time={end:.9g}",
@@ -222,12 +306,21 @@ class VirtualLab:
 
     def brazilian_sets(self, p, stretch=1.0):
         g = self.geom["brazilian"]
-        v = 0.5 * BRAZILIAN_RATE * g["D"]
-        end = stretch * 12 * self.tension_scale() / self.target["E"] / BRAZILIAN_RATE + 2e-5
+        rate = RATES[self.dimension]["brazilian"]
+        v = 0.5 * rate * g["D"]
+        end = stretch * 12 * self.tension_scale() / self.target["E"] / rate + 2e-5
         return self._bond_sets(p) + [f"wall[0].velocity=[0.0, {-v:.9g}, 0.0]",
                                      f"wall[1].velocity=[0.0, {v:.9g}, 0.0]",
                                      f"solver.end_time={end:.9g}",
-                                     f"output.energy_interval={end / 400:.9g}"]
+                                     f"output.energy_interval={end / 400:.9g}"] + \
+            self.platens.get("brazilian", [])
+
+    def lateral_strain(self, r, g):
+        """ε_x from the x probes (2D); in 3D the mean of ε_x and ε_z (the prism is W × W)."""
+        ex = (r["x_max_ux"] - r["x_min_ux"]) / g["W"]
+        if self.dimension == 3:
+            ex = 0.5 * (ex + (r["z_max_uz"] - r["z_min_uz"]) / g["t"])
+        return ex
 
     def analyse_uniaxial(self, d):
         g = self.geom["uniaxial"]
@@ -235,7 +328,7 @@ class VirtualLab:
         force = 0.5 * (r["y_max_y_force"] - r["y_min_y_force"])
         sig = force / (g["W"] * g["t"])                                       # eq. 8
         ey = (r["y_max_y_displacement"] - r["y_min_y_displacement"]) / g["H"]  # eq. 9
-        ex = (r["x_max_ux"] - r["x_min_ux"]) / g["W"]
+        ex = self.lateral_strain(r, g)
         ip, peak, e_mod, lateral, rows = elastic_branch(sig, ey, ex, "uniaxial")
         return {"E": e_mod, "nu": -lateral, "uts": peak,
                 "peak_on_last_row": ip >= len(sig) - 2, "window_rows": rows}
@@ -250,15 +343,17 @@ class VirtualLab:
 
     def compression_sets(self, p, stretch=1.0):
         g = self.geom["compression"]
-        v = 0.5 * COMPRESSION_RATE * g["H"]
+        rate = RATES[self.dimension]["compression"]
+        v = 0.5 * rate * g["H"]
         # End at ε_y = 4 UCS/E of the targets (or 4·10 σ_t/E without a UCS target): past the
         # peak, which comes near UCS/E; a peak on the last row doubles the run (evaluate).
         sc = self.target.get("ucs") or 10 * self.target["bts"]
-        end = stretch * 4 * sc / self.target["E"] / COMPRESSION_RATE + 2e-5
+        end = stretch * 4 * sc / self.target["E"] / rate + 2e-5
         return self._bond_sets(p) + [f"wall[0].velocity=[0.0, {-v:.9g}, 0.0]",
                                      f"wall[1].velocity=[0.0, {v:.9g}, 0.0]",
                                      f"solver.end_time={end:.9g}",
-                                     f"output.energy_interval={end / 400:.9g}"]
+                                     f"output.energy_interval={end / 400:.9g}"] + \
+            self.platens.get("compression", [])
 
     def analyse_compression(self, d):
         g = self.geom["compression"]
@@ -266,15 +361,11 @@ class VirtualLab:
         sig = 0.5 * (r["wall_top_force"] + r["wall_bottom_force"]) / (g["W"] * g["t"])  # eq. 8
         # A wall's displacement is its travel along its inward normal: closure = sum (eq. 9).
         ey = (r["wall_top_displacement"] + r["wall_bottom_displacement"]) / g["H"]
-        ex = (r["x_max_ux"] - r["x_min_ux"]) / g["W"]
+        ex = self.lateral_strain(r, g)
         # compressive stress and closure both counted positive here, so ν = +Δε_x/Δε_y
         ip, peak, e_mod, lateral, _ = elastic_branch(sig, ey, ex, "compression")
         return {"E": e_mod, "nu": lateral, "ucs": peak,
                 "strain_at_peak": float(ey[ip]), "peak_on_last_row": ip >= len(sig) - 2}
-
-    TESTS = {"uniaxial": (UNIAXIAL, "uniaxial_sets", "analyse_uniaxial"),
-             "brazilian": (BRAZILIAN, "brazilian_sets", "analyse_brazilian"),
-             "compression": (COMPRESSION, "compression_sets", "analyse_compression")}
 
     def run_tests(self, p, tests):
         """Run the given virtual tests at the micro parameters p (at most 2 at once: 2 cores)."""
@@ -372,10 +463,8 @@ def calibrate(args):
     t0 = time.time()
     with_ucs = "ucs" in target
     elastic = args.elastic or ("compression" if with_ucs else "uniaxial")
-    elastic_case = COMPRESSION if elastic == "compression" else UNIAXIAL
-    desc = {"uniaxial": packing_descriptors(args.ldem, UNIAXIAL),
-            "brazilian": packing_descriptors(args.ldem, BRAZILIAN),
-            "compression": packing_descriptors(args.ldem, COMPRESSION)}
+    cases = TEMPLATES[args.dimension]
+    desc = {t: packing_descriptors(args.ldem, c) for t, c in cases.items()}
     start = qu_start(dict(target, bts=target.get("bts", 1.0)), desc[elastic])
     if with_ucs:
         # Start for c: the compression test of this packing gave UCS ≈ 0.75 c at σ_b = 38 MPa,
@@ -389,12 +478,12 @@ def calibrate(args):
             start["tensile_strength"] = start["cohesion"] / math.tan(math.radians(args.friction_angle))
     print("targets: " + ", ".join(f"{k} {v * SCALE[k][0]:g}{SCALE[k][1]}" for k, v in target.items())
           + f"  (E, ν from the {elastic} test)")
-    print(f"closed-form start (2D Voigt energy equivalence on the {elastic} packing, Z "
+    print(f"closed-form start ({args.dimension}D Voigt energy equivalence on the {elastic} packing, Z "
           f"{desc[elastic]['coordination']:.3f}, φ {desc[elastic]['solid_fraction']:.4f}): E_b "
           f"{start['young_modulus'] / 1e9:.2f} GPa, λ {start['radius_factor']:.4f}, σ_b "
           f"{start['tensile_strength'] / 1e6:.3f} MPa"
           + (f", c {start['cohesion'] / 1e6:.2f} MPa (UCS/0.75)" if with_ucs else ""))
-    lab = VirtualLab(args.ldem, args.out, target)
+    lab = VirtualLab(args.ldem, args.out, target, args.dimension)
     lab.elastic = elastic
     lab.all_tests = [elastic] + (["brazilian"] if "bts" in target else []) + \
         (["compression"] if with_ucs and elastic != "compression" else [])
@@ -510,8 +599,9 @@ def calibrate(args):
     elif reached:
         status = f"strength errors below {args.goal:.0%}, elastic error above at the final run"
     wall = time.time() - t0
-    tpl = tomllib.load(open(UNIAXIAL, "rb"))
+    tpl = tomllib.load(open(cases["uniaxial"], "rb"))
     result = {
+        "dimension": args.dimension,
         "targets": target,
         "target_source": args.source,
         "elastic_test": elastic,
@@ -521,8 +611,9 @@ def calibrate(args):
             "damping": tpl["solver"]["damping"],
             "fracture_energy": "SOFTENING_RATIO * sigma_b^2 * 2 R_max / (2 E_b)",
             "softening_ratio_longest_bond": SOFTENING_RATIO,
-            "uniaxial_strain_rate": UNIAXIAL_RATE, "brazilian_closure_rate": BRAZILIAN_RATE,
-            "compression_strain_rate": COMPRESSION_RATE}
+            "uniaxial_strain_rate": RATES[args.dimension]["uniaxial"],
+            "brazilian_closure_rate": RATES[args.dimension]["brazilian"],
+            "compression_strain_rate": RATES[args.dimension]["compression"]}
         | ({"tensile_strength_over_cohesion": ratio} if with_ucs and "bts" not in target else {}),
         "closed_form_start": start,
         "closed_form_start_measured": first["measured"],
@@ -534,7 +625,7 @@ def calibrate(args):
         "wall_seconds": wall,
         "simulation_wall_seconds": lab.sim_seconds,
         "packing": desc,
-        "tests": {k: os.path.relpath(v[0], ROOT) for k, v in VirtualLab.TESTS.items()},
+        "tests": {k: os.path.relpath(v[0], ROOT) for k, v in lab.TESTS.items()},
         "history": lab.history,
     }
     path = args.json or os.path.join(args.out, "calibration.json")
@@ -600,7 +691,7 @@ def seed_scatter(args):
     """Solid fraction and coordination of the uniaxial specimen over packing seeds (ldem info)."""
     phi, z = [], []
     for s in range(1, args.seeds + 1):
-        d = ldem_info(args.ldem, UNIAXIAL, [f"particles.seed={s}"])
+        d = ldem_info(args.ldem, TEMPLATES[args.dimension]["uniaxial"], [f"particles.seed={s}"])
         phi.append(d["solid_fraction"])
         z.append(d["coordination"])
     out = {"seeds": args.seeds, "solid_fraction_mean": float(np.mean(phi)),
@@ -662,6 +753,8 @@ def main():
     ap.add_argument("--goal", type=float, default=0.02)
     ap.add_argument("--maxfev", type=int, default=60)
     ap.add_argument("--seeds", type=int, default=8)
+    ap.add_argument("--dimension", type=int, choices=[2, 3], default=2,
+                    help="virtual tests of 2D bonded discs (*.toml) or 3D spheres (*_3d.toml)")
     args = ap.parse_args()
     if args.command == "calibrate":
         calibrate(args)
