@@ -226,6 +226,19 @@ def elastic_branch(sig, axial, lateral, test):
             float(np.polyfit(axial[sel], lateral[sel], 1)[0]), int(len(sel)))
 
 
+def first_peak(force, drop=0.03):
+    """Row of the failure load: the maximum before the force first falls more than `drop` below
+    its running maximum (once past 30% of the overall maximum, so start-up wiggles do not count).
+    A 3D disc between flat platens splits, then its halves are crushed under the widening
+    platen contacts and the force rises again, past the splitting load (measured on the
+    calibration disc: 8.27 MPa at the split, 10.29 MPa at the end of the run, σ_b 255.8 MPa);
+    the first peak is the splitting (tensile) failure.  3% is above the row-to-row wiggle of the
+    rising branch (< 1% in these runs) and below the drop after the split (4–14% measured)."""
+    run = np.maximum.accumulate(force)
+    past = np.nonzero((force < (1 - drop) * run) & (run > 0.3 * np.max(force)))[0]
+    return int(np.argmax(force[:past[0]] if len(past) else force))
+
+
 class VirtualLab:
     def __init__(self, ldem, outdir, target, dimension=2):
         self.ldem, self.outdir, self.target = ldem, outdir, target
@@ -337,7 +350,8 @@ class VirtualLab:
         g = self.geom["brazilian"]
         r = np.genfromtxt(os.path.join(d, "reactions.csv"), delimiter=",", names=True)
         f = 0.5 * (r["wall_top_force"] + r["wall_bottom_force"])
-        ip = int(np.argmax(f))
+        # 2D: the maximum (a single peak); 3D: the first peak, the splitting (first_peak).
+        ip = first_peak(f) if self.dimension == 3 else int(np.argmax(f))
         return {"bts": float(2 * f[ip] / (math.pi * g["D"] * g["t"])), "peak_force": float(f[ip]),
                 "peak_on_last_row": ip >= len(f) - 2}
 
@@ -731,9 +745,32 @@ def scaling_check(args):
     return 1 if bad else 0
 
 
+def verify(args):
+    """Rerun a stored calibration's elastic test at its micro parameters and check E and ν
+    against the targets within --tolerance (default 5%: the issue's aim; the 3D calibration
+    achieved −3.95% / +0.90%).  Fails when the virtual test or the bond law no longer gives
+    the calibrated stiffness (the ctest validation/calibration_verify_3d)."""
+    cal = json.load(open(args.calibration))
+    dim = cal.get("dimension", 2)
+    target = {k: cal["targets"][k] for k in ("E", "nu", "bts") if k in cal["targets"]}
+    os.makedirs(args.out, exist_ok=True)
+    lab = VirtualLab(args.ldem, args.out, target, dim)
+    lab.elastic = cal["elastic_test"]
+    rec = lab.evaluate(dict(cal["micro_parameters"]), [lab.elastic])
+    bad = []
+    for k in ("E", "nu"):
+        stored = cal["relative_errors"][k]
+        print(f"{k}: {rec['measured'][k]:.6g} ({rec['errors'][k]:+.2%} from the target; stored "
+              f"{stored:+.2%}; tolerance {args.tolerance:.0%})")
+        if abs(rec["errors"][k]) > args.tolerance:
+            bad.append(k)
+    print("calibration holds" if not bad else f"calibration broken for {bad}")
+    return 1 if bad else 0
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("command", nargs="?", default="calibrate", choices=["calibrate", "check", "scatter", "scaling"])
+    ap.add_argument("command", nargs="?", default="calibrate", choices=["calibrate", "check", "scatter", "scaling", "verify"])
     ap.add_argument("case", nargs="?")
     ap.add_argument("--ldem", default=os.path.join(ROOT, "build", "app", "ldem"))
     ap.add_argument("--out", default=os.path.join(tempfile.gettempdir(), "ldem_calibration"))
@@ -753,6 +790,7 @@ def main():
     ap.add_argument("--goal", type=float, default=0.02)
     ap.add_argument("--maxfev", type=int, default=60)
     ap.add_argument("--seeds", type=int, default=8)
+    ap.add_argument("--tolerance", type=float, default=0.05, help="verify: allowed |error|")
     ap.add_argument("--dimension", type=int, choices=[2, 3], default=2,
                     help="virtual tests of 2D bonded discs (*.toml) or 3D spheres (*_3d.toml)")
     args = ap.parse_args()
@@ -761,6 +799,8 @@ def main():
     elif args.command == "scaling":
         os.makedirs(args.out, exist_ok=True)
         sys.exit(scaling_check(args))
+    elif args.command == "verify":
+        sys.exit(verify(args))
     elif args.command == "scatter":
         seed_scatter(args)
     else:

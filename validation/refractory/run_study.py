@@ -2,7 +2,7 @@
 """Seed 000's refractory tests with ldem: Brazilian, compression, three-point bending (issue 5 §1).
 
     /usr/bin/python3 validation/refractory/run_study.py [--ldem build/app/ldem] [--out DIR]
-        [--ucs 80e6] [--tiny] [--jobs 2]
+        [--ucs 80e6] [--tiny] [--jobs 2] [--dimension 2|3]
 
 Three failure models on the same 2D bonded-disc specimens (README.md):
   hillerborg  each bond's Rocha/Hillerborg softening law, micro parameters of the 2D calibration
@@ -17,6 +17,11 @@ Three failure models on the same 2D bonded-disc specimens (README.md):
 --tiny: particles twice as large (R 0.5–2 mm), hillerborg and stress_s000 only, no calibration
 (the ctest, < 60 s).  Prints the table and writes DIR/study.json; pictures (ldem's damage.png /
 crack.svg) in each run's folder.
+--dimension 3: the same three tests on 3D bonded spheres (*_3d.toml: disc Ø40 × 40 mm and
+cylinder Ø50 × 50 mm between platens, bar 25 × 25 × 150 mm), micro parameters of the 3D
+calibration (validation/calibration/calibration_3d.json); the stress criterion's σ_t is
+calibrated on the Brazilian target alone (σ_c stays at seed 000's 200 MPa: no compressive
+target exists, README), then compression and 3PB are predictions.  --tiny: spheres R 1.5–3 mm.
 """
 import argparse
 import json
@@ -32,7 +37,12 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
-CAL = json.load(open(os.path.join(ROOT, "validation", "calibration", "calibration.json")))
+sys.path.insert(0, os.path.join(ROOT, "validation", "calibration"))
+from calibrate import first_peak, platens_at_contact  # noqa: E402  (3D helpers)
+
+CALS = {d: json.load(open(os.path.join(ROOT, "validation", "calibration", f)))
+        for d, f in ((2, "calibration.json"), (3, "calibration_3d.json"))}
+CAL = CALS[2]
 
 # Seed 000 (ACerS Bulletin, "Discrete element modeling — a promising method for refractory
 # microstructure design"): the castable's macro properties and its reported errors.
@@ -44,14 +54,18 @@ SEED000 = {
 }
 GEOM = {"brazilian": {"D": 0.04, "t": 0.04}, "compression": {"W": 0.05, "t": 0.05},
         "bending": {"S": 0.125, "b": 0.025, "h": 0.025}}
+# 3D: the compression specimen is the Ø50 × 50 mm cylinder (section π D²/4; W stands for D in
+# the near-axis share), the disc and the bar as in 2D.
+GEOMS = {2: GEOM | {"compression": GEOM["compression"] | {"area": 0.05 * 0.05}},
+         3: GEOM | {"compression": {"W": 0.05, "area": math.pi * 0.05 ** 2 / 4}}}
 TESTS = ("brazilian", "compression", "bending")
 SOFTENING_RATIO = CAL["fixed"]["softening_ratio_longest_bond"]
 
 
-def bond_table(kind, r_max):
-    p = CAL["micro_parameters"]
+def bond_table(kind, r_max, cal=CAL):
+    p = cal["micro_parameters"]
     base = (f"young_modulus = {p['young_modulus']:.12g}, poisson_ratio = "
-            f"{CAL['fixed']['poisson_ratio']}, radius_factor = {p['radius_factor']:.12g}")
+            f"{cal['fixed']['poisson_ratio']}, radius_factor = {p['radius_factor']:.12g}")
     if kind == "stress":
         return "particles.bond={ " + base + " }"
     # G_f = SOFTENING_RATIO σ_b² (2 R_max)/(2 E_b), the calibration's rule (calibrate.py).
@@ -61,6 +75,8 @@ def bond_table(kind, r_max):
 
 
 def run(args, test, variant, limits=None, tag="", plots=False):
+    if args.dimension == 3:
+        return run_3d(args, test, variant, limits, tag, plots)
     r_max = 2e-3 if args.tiny else 1e-3
     sets = [bond_table("stress" if limits else "bond", r_max)]
     if limits:
@@ -77,8 +93,39 @@ def run(args, test, variant, limits=None, tag="", plots=False):
                      "1.0] }"]
             if limits:  # the stress-criterion bar peaks at ≈ 0.3 ms (measured): half the run
                 sets.append("solver.end_time=5e-4")
+    return run_case(args, test, variant, os.path.join(HERE, test + ".toml"), sets, tag, plots,
+                    limits)
+
+
+def run_3d(args, test, variant, limits, tag, plots):
+    """The 3D specimens (*_3d.toml): micro parameters of calibration_3d.json, spheres R 1–2 mm
+    (tiny: 1.5–3 mm), platens placed at the packing (calibrate.platens_at_contact)."""
+    cal = CALS[3]
+    r_max = 3e-3 if args.tiny else 2e-3
+    case = os.path.join(HERE, test + "_3d.toml")
+    sets = [bond_table("stress" if limits else "bond", r_max, cal)]
+    if limits:
+        sets.append("particles.failure={ criterion = \"stress\", tensile_strength = "
+                    f"{limits[0]:.9g}, compressive_strength = {limits[1]:.9g} }}")
+    geo = []
+    if args.tiny:
+        geo.append(f"particles.radius=[{r_max / 2:g}, {r_max:g}]")
+        if test == "bending":  # supports and nose one R_max (3 mm) + 2 mm wide, 3.5 mm deep
+            geo += ["node_sets.support_left.box={ min = [-0.0675, -0.0125, -1.0], max = "
+                    "[-0.0575, -0.009, 1.0] }",
+                    "node_sets.support_right.box={ min = [0.0575, -0.0125, -1.0], max = "
+                    "[0.0675, -0.009, 1.0] }",
+                    "node_sets.load.box={ min = [-0.005, 0.009, -1.0], max = [0.005, 0.0125, "
+                    "1.0] }"]
+    sets += geo
+    if test in ("brazilian", "compression"):
+        sets += platens_at_contact(args.ldem, case, args.out, geo)
+    return run_case(args, test, variant, case, sets, tag + "_3d", plots, limits)
+
+
+def run_case(args, test, variant, case, sets, tag, plots, limits):
     out = os.path.join(args.out, f"{test}_{variant}{tag}")
-    cmd = [args.ldem, "run", os.path.join(HERE, test + ".toml"), "--out", out, "--quiet",
+    cmd = [args.ldem, "run", case, "--out", out, "--quiet",
            "--threads", "1"] + ([] if plots else ["--no-plots"])
     for s in sets:
         cmd += ["--set", s]
@@ -89,31 +136,36 @@ def run(args, test, variant, limits=None, tag="", plots=False):
         old = json.load(open(summary))
         if old.get("status") == "completed" and old.get("overrides") == sets and \
                 (not plots or os.path.exists(os.path.join(out, "damage.png"))):
-            return analyse(test, out) | {"wall_seconds": old["wall_seconds"], "dir": out,
-                                         "limits": limits, "reused": True}
+            return analyse(test, out, args.dimension) | {"wall_seconds": old["wall_seconds"],
+                                                         "dir": out, "limits": limits,
+                                                         "reused": True}
     t0 = time.time()
     p = subprocess.run(cmd, capture_output=True, text=True,
                        env=dict(os.environ, OMP_WAIT_POLICY="passive"))
     wall = time.time() - t0
     if p.returncode != 0:
         raise RuntimeError(f"ldem failed on {test} {variant}:\n{p.stderr}")
-    return analyse(test, out) | {"wall_seconds": wall, "dir": out, "limits": limits}
+    return analyse(test, out, args.dimension) | {"wall_seconds": wall, "dir": out,
+                                                 "limits": limits}
 
 
-def analyse(test, d):
+def analyse(test, d, dimension=2):
     r = np.genfromtxt(os.path.join(d, "reactions.csv"), delimiter=",", names=True)
     s = json.load(open(os.path.join(d, "summary.json")))
-    g = GEOM[test]
+    g = GEOMS[dimension][test]
     if test == "bending":
         f = -r["load_y_force"]
     else:
         f = 0.5 * (r["wall_top_force"] + r["wall_bottom_force"])
-    i = int(np.argmax(f))
+    # 2D: the maximum.  3D: the first peak (calibrate.first_peak: the maximum before the force
+    # first drops 3% below its running maximum), as in the 3D calibration: the split disc's
+    # halves are crushed under the platens and the force rises again past the splitting load.
+    i = first_peak(f) if dimension == 3 else int(np.argmax(f))
     peak = float(f[i])
     if test == "brazilian":
         strength = 2 * peak / (math.pi * g["D"] * g["t"])
     elif test == "compression":
-        strength = peak / (g["W"] * g["t"])
+        strength = peak / g["area"]
     else:
         strength = 3 * peak * g["S"] / (2 * g["b"] * g["h"] ** 2)
     # Where the cracks are: the share of broken bonds (last snapshot) whose midpoint lies within
@@ -129,6 +181,7 @@ def analyse(test, d):
             "bending": g.get("S", 0) / 10}[test]
     near = float(np.mean(np.abs(mid) < half)) if len(mid) else 0.0
     return {"peak_force": peak, "strength": strength, "peak_row": i, "rows": len(f),
+            "max_force": float(np.max(f)),
             "broken_near_axis": near,
             "peak_on_last_rows": i >= len(f) - 3, "broken_bonds": s["broken_bars"],
             "bonds": s["bars"], "particles": s["particles"]["count"],
@@ -168,14 +221,18 @@ def secant(args, test, target, index, limits, log, tol=0.03, maxit=4):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--ldem", default=os.path.join(ROOT, "build", "app", "ldem"))
-    ap.add_argument("--out", default="/tmp/ldem_refractory")
+    ap.add_argument("--out", default=None, help="default /tmp/ldem_refractory[_3d]")
     ap.add_argument("--ucs", type=float, default=80e6,
                     help="compressive-strength target [Pa] (placeholder: seed 000 gives none)")
     ap.add_argument("--tiny", action="store_true")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--reuse", action="store_true",
                     help="read completed runs with the same overrides from OUT instead of rerunning")
+    ap.add_argument("--dimension", type=int, choices=[2, 3], default=2,
+                    help="2D bonded discs (*.toml) or 3D bonded spheres (*_3d.toml)")
     args = ap.parse_args()
+    if args.out is None:
+        args.out = "/tmp/ldem_refractory" + ("_3d" if args.dimension == 3 else "")
     os.makedirs(args.out, exist_ok=True)
     t0 = time.time()
     s000 = (SEED000["sigma_t"], SEED000["sigma_c"])
@@ -189,7 +246,18 @@ def main():
             futs[("stress_s000", test)] = pool.submit(run, args, test, "stress_s000", s000, "",
                                                       not args.tiny)
         calib = {}
-        if not args.tiny:
+        if not args.tiny and args.dimension == 3:
+            # 3D: σ_t on the Brazilian target alone, σ_c at seed 000's 200 MPa (no compressive
+            # target with a source exists, README); compression and 3PB are then predictions.
+            log = []
+            lim, rb, st_b = secant(args, "brazilian", SEED000["bts"], 0, list(s000), log)
+            calib = {"sigma_t": lim[0], "sigma_c": lim[1], "brazilian": st_b,
+                     "compression": "not calibrated (seed 000's 200 MPa)", "rounds": 1,
+                     "runs": log}
+            for test in TESTS:
+                futs[("stress_cal", test)] = pool.submit(run, args, test, "stress_cal",
+                                                         tuple(lim), "", True)
+        elif not args.tiny:
             # The two limits interact (crushing under the platens caps the Brazilian load, so
             # σ_c moves the Brazilian strength too): alternate the two secant searches until a
             # round starts with both tests within the tolerance (at most 2 rounds).
@@ -210,14 +278,20 @@ def main():
             results.setdefault(key[0], {})[key[1]] = f.result()
     wall = time.time() - t0
 
-    print(f"\nseed 000 refractory tests, ldem 2D bonded discs ({'tiny, R 0.5–2 mm' if args.tiny else 'R 0.25–1 mm'});"
-          f" {wall:.0f} s wall")
+    if args.dimension == 3:
+        print(f"\nseed 000 refractory tests, ldem 3D bonded spheres ("
+              f"{'tiny, R 1.5–3 mm' if args.tiny else 'R 1–2 mm'}); {wall:.0f} s wall")
+    else:
+        print(f"\nseed 000 refractory tests, ldem 2D bonded discs ({'tiny, R 0.5–2 mm' if args.tiny else 'R 0.25–1 mm'});"
+              f" {wall:.0f} s wall")
     if calib:
         print(f"stress criterion calibrated: σ_t = {calib['sigma_t'] / 1e6:.3f} MPa ({calib['brazilian']}),"
               f" σ_c = {calib['sigma_c'] / 1e6:.2f} MPa ({calib['compression']}); seed 000: 13.5 / 200 MPa")
-    names = {"brazilian": "Brazilian σ_t = 2F/(πDt)", "compression": "compression F/(W t)",
+    names = {"brazilian": "Brazilian σ_t = 2F/(πDt)",
+             "compression": "compression F/(πD²/4)" if args.dimension == 3 else "compression F/(W t)",
              "bending": "3PB σ_f = 3FS/(2bh²)"}
-    targets = {"brazilian": SEED000["bts"], "compression": args.ucs if calib else None,
+    targets = {"brazilian": SEED000["bts"],
+               "compression": args.ucs if calib and args.dimension == 2 else None,
                "bending": None}
     print("| test | model | peak force [kN] | strength [MPa] | vs target | broken bonds | share within"
           " 1/10 of the axis | max balance error | run [s] |")
@@ -230,19 +304,23 @@ def main():
             tgt = targets[test]
             vs = f"{r['strength'] / tgt - 1:+.1%}" if tgt else "–"
             flag = " (peak on last rows)" if r["peak_on_last_rows"] else ""
+            if r["max_force"] > 1.01 * r["peak_force"]:  # 3D: the force rose again later
+                flag += f" (later max {r['max_force'] / 1e3:.3f} kN)"
             print(f"| {names[test]} | {v} | {r['peak_force'] / 1e3:.3f} | {r['strength'] / 1e6:.3f}{flag}"
                   f" | {vs} | {r['broken_bonds']} / {r['bonds']} | {r['broken_near_axis']:.0%} |"
                   f" {r['balance']:.2%} |"
                   f" {r['wall_seconds']:.0f} |")
     print("targets: Brazilian 9.06 MPa (seed 000); compression "
-          + (f"{args.ucs / 1e6:g} MPa (placeholder: seed 000 gives no number)" if calib else "none")
+          + (f"{args.ucs / 1e6:g} MPa (placeholder: seed 000 gives no number)"
+             if targets["compression"] else "none")
           + "; 3PB: prediction (seed 000 gives only its errors: 2.27% with its calibrated criterion,"
           " 16.2% plug-and-play; Brazilian 9.7%, compression 6.3% with the calibrated criterion)")
     for v in results:
         b, f = results[v]["brazilian"], results[v]["bending"]
         print(f"  {v}: 3PB flexural / Brazilian strength = {f['strength'] / b['strength']:.3f}")
     json.dump({"results": results, "calibration": calib, "wall_seconds": wall,
-               "tiny": args.tiny, "ucs_target": args.ucs, "seed000": SEED000},
+               "tiny": args.tiny, "ucs_target": args.ucs, "seed000": SEED000,
+               "dimension": args.dimension},
               open(os.path.join(args.out, "study.json"), "w"), indent=1)
     print(f"study: {os.path.join(args.out, 'study.json')}")
     # Checks (the ctest runs --tiny): the ledger closes to 1% of the maximum external work
