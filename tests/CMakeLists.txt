@@ -59,6 +59,23 @@ add_test(NAME validation/refractory_tiny
                  --ldem $<TARGET_FILE:ldem> --out ${CMAKE_BINARY_DIR}/validation_refractory_tiny)
 set_tests_properties(validation/refractory_tiny PROPERTIES LABELS slow TIMEOUT 120)
 
+# The 3D route of the same study (run_study.py --dimension 3 --tiny, spheres R 1.5-3 mm): the
+# ledgers close to 1%, the stress-criterion runs fail within the run, the Hillerborg disc and
+# bar crack along the loaded axis.
+add_test(NAME validation/refractory_3d_tiny
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/validation/refractory/run_study.py --tiny
+                 --dimension 3 --ldem $<TARGET_FILE:ldem>
+                 --out ${CMAKE_BINARY_DIR}/validation_refractory_3d_tiny)
+set_tests_properties(validation/refractory_3d_tiny PROPERTIES LABELS slow TIMEOUT 120)
+
+# The 3D calibration (validation/calibration/calibration_3d.json) still holds: its uniaxial
+# virtual test at the stored micro parameters gives E and ν within 5% of seed 000's targets.
+add_test(NAME validation/calibration_verify_3d
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/validation/calibration/calibrate.py verify
+                 --calibration ${PROJECT_SOURCE_DIR}/validation/calibration/calibration_3d.json
+                 --ldem $<TARGET_FILE:ldem> --out ${CMAKE_BINARY_DIR}/validation_calibration_verify_3d)
+set_tests_properties(validation/calibration_verify_3d PROPERTIES LABELS slow TIMEOUT 120)
+
 # The exact scaling the calibration's stage 2 relies on (validation/calibration): E_b, σ_b, c × 2
 # doubles E and the UCS of the 2D compression virtual test and leaves ν (two runs, ~10 s).
 add_test(NAME validation/calibration_scaling

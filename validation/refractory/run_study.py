@@ -29,6 +29,7 @@ import math
 import os
 import subprocess
 import sys
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 
@@ -97,6 +98,10 @@ def run(args, test, variant, limits=None, tag="", plots=False):
                     limits)
 
 
+PLATENS = {}
+PLATEN_LOCK = threading.Lock()
+
+
 def run_3d(args, test, variant, limits, tag, plots):
     """The 3D specimens (*_3d.toml): micro parameters of calibration_3d.json, spheres R 1–2 mm
     (tiny: 1.5–3 mm), platens placed at the packing (calibrate.platens_at_contact)."""
@@ -117,10 +122,32 @@ def run_3d(args, test, variant, limits, tag, plots):
                     "[0.0675, -0.009, 1.0] }",
                     "node_sets.load.box={ min = [-0.005, 0.009, -1.0], max = [0.005, 0.0125, "
                     "1.0] }"]
+    if args.tiny:
+        # Shorter runs: the full 3D runs peaked at 0.21 ms (disc), 0.13 ms (cylinder, seed
+        # 000's limits), 0.44 ms (bar, seed 000's limits), measured.
+        sets.append("solver.end_time=" + {"brazilian": "3.5e-4", "compression": "3e-4",
+                                          "bending": "7e-4"}[test])
     sets += geo
+    if test == "bending" and not limits and not args.tiny:
+        # The Hillerborg bar still rose at 1 ms (2.49 kN, 26 broken bonds: G_f = 156 J/m² makes
+        # the bar ductile at this size, README): twice the nose travel.
+        sets.append("solver.end_time=2e-3")
     if test in ("brazilian", "compression"):
-        sets += platens_at_contact(args.ldem, case, args.out, geo)
-    return run_case(args, test, variant, case, sets, tag + "_3d", plots, limits)
+        # One packing run per specimen, shared by the runs of both pool threads (two threads
+        # writing the same packing folder at once corrupted its results.h5).
+        with PLATEN_LOCK:
+            key = (case, tuple(geo))
+            if key not in PLATENS:
+                PLATENS[key] = platens_at_contact(args.ldem, case, args.out, geo)
+        sets += PLATENS[key]
+    res = run_case(args, test, variant, case, sets, tag + "_3d", plots, limits)
+    if test == "bending" and not args.tiny and limits and res["peak_row"] > 0.9 * res["rows"]:
+        # A bar whose maximum is in the last tenth of the run may not have failed yet (the
+        # stress_ratio bar peaked at row 489 of 501, still rising): twice the nose travel, in a
+        # folder of its own (so --reuse finds both runs).
+        res = run_case(args, test, variant, case, sets + ["solver.end_time=2e-3"],
+                       tag + "_3d_long", plots, limits)
+    return res
 
 
 def run_case(args, test, variant, case, sets, tag, plots, limits):
@@ -157,10 +184,12 @@ def analyse(test, d, dimension=2):
         f = -r["load_y_force"]
     else:
         f = 0.5 * (r["wall_top_force"] + r["wall_bottom_force"])
-    # 2D: the maximum.  3D: the first peak (calibrate.first_peak: the maximum before the force
-    # first drops 3% below its running maximum), as in the 3D calibration: the split disc's
-    # halves are crushed under the platens and the force rises again past the splitting load.
-    i = first_peak(f) if dimension == 3 else int(np.argmax(f))
+    # The maximum, but for the 3D disc the first peak (calibrate.first_peak: the maximum before
+    # the force first drops 3% below its running maximum), as in the 3D calibration: the split
+    # disc's halves are crushed under the platens and the force rises again past the splitting
+    # load.  (Not for the 3D bar: its load dips 4–15% at single break events on the rising
+    # branch, measured, and the maximum is the failure.)
+    i = first_peak(f) if dimension == 3 and test == "brazilian" else int(np.argmax(f))
     peak = float(f[i])
     if test == "brazilian":
         strength = 2 * peak / (math.pi * g["D"] * g["t"])
@@ -172,34 +201,44 @@ def analyse(test, d, dimension=2):
     # a tenth of the diameter / span of the loaded axis x = 0 (seed 000's Figs. 5 and 6: the
     # Brazilian disc splits along the loaded diameter, the bar cracks under the nose).  Bonds
     # spread evenly would give about 25% (disc) and 17% (bar, 2·S/10 of its 150 mm).
+    # 3D: at the first snapshot at or after the peak (the crack at failure; the 3D disc is
+    # crushed under the platens afterwards: the Hillerborg disc had 76% of its broken bonds
+    # within D/10 at the snapshot after its peak and 46% at the end of the run, measured).
     with h5py.File(os.path.join(d, "results.h5"), "r") as h:
         ends = h["/bars/connectivity"][:]
         x = h["/geometry/reference_position"][:, 0]
-        broken = h["/snapshots/max_strain"][-1] >= h["/bars/ultimate_strain"][:]
+        snap = -1
+        if dimension == 3:
+            after = np.nonzero(h["/snapshots/time"][:] >= r["time"][i] - 1e-12)[0]
+            snap = int(after[0]) if len(after) else -1
+        broken = h["/snapshots/max_strain"][snap] >= h["/bars/ultimate_strain"][:]
     mid = 0.5 * (x[ends[:, 0]] + x[ends[:, 1]])[broken]
     half = {"brazilian": g.get("D", 0) / 10, "compression": g.get("W", 0) / 10,
             "bending": g.get("S", 0) / 10}[test]
     near = float(np.mean(np.abs(mid) < half)) if len(mid) else 0.0
+    broken_at = int(np.count_nonzero(broken))
     return {"peak_force": peak, "strength": strength, "peak_row": i, "rows": len(f),
             "max_force": float(np.max(f)),
-            "broken_near_axis": near,
-            "peak_on_last_rows": i >= len(f) - 3, "broken_bonds": s["broken_bars"],
+            "broken_near_axis": near, "broken_at_share_snapshot": broken_at,
+            "peak_on_last_rows": i >= len(f) - 3, "peak_time": float(r["time"][i]), "broken_bonds": s["broken_bars"],
             "bonds": s["bars"], "particles": s["particles"]["count"],
             "balance": s["energy"]["max_relative_balance_error"],
             "fracture_J": s["energy"]["fracture"], "steps": s["steps"]}
 
 
 def secant(args, test, target, index, limits, log, tol=0.03, maxit=4):
-    """Scale limits[index] until the test's strength is within tol of target (strength ∝ limit)."""
+    """Scale limits[index] until the test's strength is within tol of target (strength ∝ limit).
+    index None: scale both limits by one factor (their ratio σ_c/σ_t kept)."""
     lim = list(limits)
     hist = []
     best = None
     for k in range(maxit):
-        res = run(args, test, "cal", tuple(lim), tag=f"_{len(log)}")
+        res = run(args, test, "cal" if index is not None else "calratio", tuple(lim),
+                  tag=f"_{len(log)}")
         if best is None or abs(res["strength"] / target - 1) < abs(best[1]["strength"] / target - 1):
             best = (list(lim), res)
         log.append({"test": test, "limits": list(lim), "strength": res["strength"]})
-        hist.append((math.log(lim[index]), math.log(res["strength"])))
+        hist.append((math.log(lim[index or 0]), math.log(res["strength"])))
         err = res["strength"] / target - 1
         print(f"  calibrating on {test}: σ_t {lim[0] / 1e6:.3f} σ_c {lim[1] / 1e6:.2f} MPa → "
               f"{res['strength'] / 1e6:.3f} MPa ({err:+.1%})", flush=True)
@@ -213,9 +252,35 @@ def secant(args, test, target, index, limits, log, tol=0.03, maxit=4):
         # the step uses the bound instead (strength rises with the limit).
         slope = min(max(slope, 0.3), 2.0)
         if k + 1 < maxit:
-            lim[index] *= math.exp((math.log(target) - hist[-1][1]) / slope)
+            for j in ([index] if index is not None else [0, 1]):
+                lim[j] *= math.exp((math.log(target) - hist[-1][1]) / slope)
     # Not reached: the best limits evaluated (not a further, untested step).
     return best[0], best[1], f"max iterations, best {best[1]['strength'] / target - 1:+.1%}"
+
+
+def pictures(results, dest, dimension):
+    """Crack pictures of every run (post/plot_run.py, the damage.png route): the final snapshot
+    and, 3D, the snapshot nearest the peak; halved (PIL) into dest/<test>_<model>[_3d][_peak].png."""
+    from PIL import Image
+    os.makedirs(dest, exist_ok=True)
+    plot = os.path.join(ROOT, "post", "plot_run.py")
+    sfx = "_3d" if dimension == 3 else ""
+    for v, by_test in results.items():
+        for t, r in by_test.items():
+            subprocess.run([sys.executable, plot, r["dir"], "--quiet", "--times",
+                            f"{r['peak_time']:.9g}"], check=True)
+            for src, tag in (("damage.png", ""), ("damage_0.png", "_peak")):
+                im = Image.open(os.path.join(r["dir"], src))
+                # 64-colour palette: a tenth of the RGB file, the line drawing unchanged to the eye
+                im.convert("RGB").resize((im.width // 2, im.height // 2), Image.LANCZOS).quantize(
+                    64).save(os.path.join(dest, f"{t}_{v}{sfx}{tag}.png"), optimize=True)
+
+
+def broken_txt(r, dimension):
+    """Broken bonds at the end; 3D: also at the snapshot after the peak (where the share is)."""
+    if dimension == 3:
+        return f"{r['broken_at_share_snapshot']} at the peak, {r['broken_bonds']} at the end"
+    return f"{r['broken_bonds']}"
 
 
 def main():
@@ -228,6 +293,8 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--reuse", action="store_true",
                     help="read completed runs with the same overrides from OUT instead of rerunning")
+    ap.add_argument("--pictures", default=None, metavar="DIR",
+                    help="write the crack pictures of every run into DIR (halved)")
     ap.add_argument("--dimension", type=int, choices=[2, 3], default=2,
                     help="2D bonded discs (*.toml) or 3D bonded spheres (*_3d.toml)")
     args = ap.parse_args()
@@ -240,7 +307,10 @@ def main():
     with ThreadPoolExecutor(args.jobs) as pool:
         futs = {}
         for test in reversed(TESTS):  # the longest (bending) first
-            if not (args.tiny and test == "compression"):  # tiny: no Hillerborg compression
+            # tiny: no Hillerborg compression (no peak: README); 3D tiny: no Hillerborg bar
+            # either (at R 1.5–3 mm, G_f = 234 J/m², it does not fail within 1 ms)
+            if not (args.tiny and (test == "compression" or
+                                   (test == "bending" and args.dimension == 3))):
                 futs[("hillerborg", test)] = pool.submit(run, args, test, "hillerborg", None,
                                                          "", not args.tiny)
             futs[("stress_s000", test)] = pool.submit(run, args, test, "stress_s000", s000, "",
@@ -249,14 +319,25 @@ def main():
         if not args.tiny and args.dimension == 3:
             # 3D: σ_t on the Brazilian target alone, σ_c at seed 000's 200 MPa (no compressive
             # target with a source exists, README); compression and 3PB are then predictions.
+            # Three secant steps show it (measured): the Brazilian strength saturates at 7.92 MPa
+            # once σ_t no longer acts, crushing at σ_c = 200 MPa under the platens caps it; the
+            # limits found are not run on the other tests.
             log = []
-            lim, rb, st_b = secant(args, "brazilian", SEED000["bts"], 0, list(s000), log)
+            lim, rb, st_b = secant(args, "brazilian", SEED000["bts"], 0, list(s000), log,
+                                   maxit=3)
             calib = {"sigma_t": lim[0], "sigma_c": lim[1], "brazilian": st_b,
                      "compression": "not calibrated (seed 000's 200 MPa)", "rounds": 1,
                      "runs": log}
+            # Second calibration: both limits × one factor (seed 000's ratio σ_c/σ_t = 14.8
+            # kept), so that the compressive limit does not cap the Brazilian load (with σ_c =
+            # 200 MPa the disc is crushed under the platens first, README).
+            log_r = []
+            lim_r, rr, st_r = secant(args, "brazilian", SEED000["bts"], None, list(s000), log_r)
+            calib["ratio"] = {"sigma_t": lim_r[0], "sigma_c": lim_r[1], "brazilian": st_r,
+                              "runs": log_r}
             for test in TESTS:
-                futs[("stress_cal", test)] = pool.submit(run, args, test, "stress_cal",
-                                                         tuple(lim), "", True)
+                futs[("stress_ratio", test)] = pool.submit(run, args, test, "stress_ratio",
+                                                           tuple(lim_r), "", True)
         elif not args.tiny:
             # The two limits interact (crushing under the platens caps the Brazilian load, so
             # σ_c moves the Brazilian strength too): alternate the two secant searches until a
@@ -284,6 +365,10 @@ def main():
     else:
         print(f"\nseed 000 refractory tests, ldem 2D bonded discs ({'tiny, R 0.5–2 mm' if args.tiny else 'R 0.25–1 mm'});"
               f" {wall:.0f} s wall")
+    if calib.get("ratio"):
+        c = calib["ratio"]
+        print(f"stress criterion, both limits × one factor (stress_ratio): σ_t = "
+              f"{c['sigma_t'] / 1e6:.3f} MPa, σ_c = {c['sigma_c'] / 1e6:.2f} MPa ({c['brazilian']})")
     if calib:
         print(f"stress criterion calibrated: σ_t = {calib['sigma_t'] / 1e6:.3f} MPa ({calib['brazilian']}),"
               f" σ_c = {calib['sigma_c'] / 1e6:.2f} MPa ({calib['compression']}); seed 000: 13.5 / 200 MPa")
@@ -307,7 +392,7 @@ def main():
             if r["max_force"] > 1.01 * r["peak_force"]:  # 3D: the force rose again later
                 flag += f" (later max {r['max_force'] / 1e3:.3f} kN)"
             print(f"| {names[test]} | {v} | {r['peak_force'] / 1e3:.3f} | {r['strength'] / 1e6:.3f}{flag}"
-                  f" | {vs} | {r['broken_bonds']} / {r['bonds']} | {r['broken_near_axis']:.0%} |"
+                  f" | {vs} | {broken_txt(r, args.dimension)} / {r['bonds']} | {r['broken_near_axis']:.0%} |"
                   f" {r['balance']:.2%} |"
                   f" {r['wall_seconds']:.0f} |")
     print("targets: Brazilian 9.06 MPa (seed 000); compression "
@@ -323,6 +408,8 @@ def main():
                "dimension": args.dimension},
               open(os.path.join(args.out, "study.json"), "w"), indent=1)
     print(f"study: {os.path.join(args.out, 'study.json')}")
+    if args.pictures:
+        pictures(results, args.pictures, args.dimension)
     # Checks (the ctest runs --tiny): the ledger closes to 1% of the maximum external work
     # (issue 4 §3); the stress-criterion runs pass their peak (failure within the run); the
     # Hillerborg runs crack along the loaded axis: more than half of the Brazilian disc's broken
