@@ -122,9 +122,10 @@ def run_3d(args, test, variant, limits, tag, plots):
                     "[0.0675, -0.009, 1.0] }",
                     "node_sets.load.box={ min = [-0.005, 0.009, -1.0], max = [0.005, 0.0125, "
                     "1.0] }"]
-    if args.tiny:
-        # Shorter runs: the full 3D runs peaked at 0.21 ms (disc), 0.13 ms (cylinder, seed
-        # 000's limits), 0.44 ms (bar, seed 000's limits), measured.
+    if args.tiny and limits:
+        # Shorter runs: the full 3D runs with seed 000's limits peaked at 0.06 ms (disc), 0.13
+        # ms (cylinder), 0.44 ms (bar), measured.  (The tiny Hillerborg disc keeps 0.6 ms: at
+        # 0.35 ms it had not split yet.)
         sets.append("solver.end_time=" + {"brazilian": "3.5e-4", "compression": "3e-4",
                                           "bending": "7e-4"}[test])
     sets += geo
@@ -401,6 +402,8 @@ def main():
           + "; 3PB: prediction (seed 000 gives only its errors: 2.27% with its calibrated criterion,"
           " 16.2% plug-and-play; Brazilian 9.7%, compression 6.3% with the calibrated criterion)")
     for v in results:
+        if "bending" not in results[v]:
+            continue
         b, f = results[v]["brazilian"], results[v]["bending"]
         print(f"  {v}: 3PB flexural / Brazilian strength = {f['strength'] / b['strength']:.3f}")
     json.dump({"results": results, "calibration": calib, "wall_seconds": wall,
