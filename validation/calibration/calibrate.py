@@ -1,11 +1,18 @@
 #!/usr/bin/python3
-"""Calibrate the 2D bonded-disc micro parameters of ldem on virtual tests (issue 4 §4).
+"""Calibrate the bonded-particle micro parameters of ldem on virtual tests (issue 4 §4).
 
     /usr/bin/python3 validation/calibration/calibrate.py [--ldem build/app/ldem] [--out DIR]
         [--E 62e9] [--nu 0.25] [--bts 9e6] [--ucs 0] [--friction-angle 45]
         [--elastic uniaxial|compression] [--goal 0.02] [--maxfev 60] [--json FILE] [--source TEXT]
+        [--dimension 2|3]
     /usr/bin/python3 validation/calibration/calibrate.py check CASE.toml [--calibration FILE]
         [--test uniaxial|brazilian|compression]
+    /usr/bin/python3 validation/calibration/calibrate.py verify --calibration FILE [--tolerance 0.05]
+
+--dimension 3 uses the 3D virtual tests uniaxial_3d.toml, compression_3d.toml, brazilian_3d.toml
+(bonded spheres; README "3D"): the same stages, the 3D Voigt start (qu_start_3d), grip speeds
+of 0.1 m/s (RATES), platens placed at the packing (platens_at_contact) and the Brazilian failure
+load at the first peak (first_peak).  The 2D text below is the 2D route.
 
 Virtual tests (templates in this folder, packing seeds fixed):
   uniaxial.toml     uniaxial tension of a 10 x 20 mm rectangle, frictionless grips:
