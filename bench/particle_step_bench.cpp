@@ -164,6 +164,12 @@ damping = 0.0
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double cpu = cpu_seconds() - c0;
   const std::size_t bonds = model.network().bars.size();
+  // The bond loop's parallel grain (Network::arrange_slabs): slabs and the bonds of the largest.
+  const auto& slab_begin = model.network().bars.slab_begin;
+  const std::size_t slabs = slab_begin.size() - 1;
+  std::size_t largest_slab = 0;
+  for (std::size_t s = 0; s < slabs; ++s)
+    largest_slab = std::max(largest_slab, slab_begin[s + 1] - slab_begin[s]);
   // A checksum of the state, to compare builds bit for bit (printed with all digits).
   double checksum = 0.0;
   const auto& st = sim->state();
@@ -172,10 +178,12 @@ damping = 0.0
   std::printf(
       "code=ldem particles=%zu bonds=%zu threads=%d steps=%d dt=%.6g setup_s=%.2f "
       "wall_s=%.4f step_ms=%.4f bond_updates_per_s=%.4g cpu_per_wall=%.2f "
-      "contacts=%zu broken=%zu checksum=%.17g\n",
+      "contacts=%zu candidates=%zu list_builds=%zu broken=%zu slabs=%zu largest_slab=%zu "
+      "checksum=%.17g\n",
       model.network().nodes.size(), bonds, threads, steps, sim->dt(), setup_s, wall,
       1e3 * wall / steps, static_cast<double>(bonds) * steps / wall, cpu / wall,
-      sim->active_contacts(), sim->broken_bar_count(), checksum);
+      sim->active_contacts(), sim->contact_candidates(), sim->neighbour_list_builds(),
+      sim->broken_bar_count(), slabs, largest_slab, checksum);
   return 0;
 }
 

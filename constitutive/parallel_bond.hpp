@@ -267,12 +267,19 @@ struct BondKinematics {
   std::array<double, 3> ref_i{}, ref_j{};    // p_i, p_j
 };
 
-// A unit vector normal to n, a fixed function of n (the twist reference p0, and t1).
+// A unit vector normal to n, a fixed function of n (the twist reference p0, and t1): n × e with
+// e the axis of n's smallest component (the first of equals).  The axis is chosen without a
+// branch, as 0/1 components of e: the bond loop calls this per bond with directions in random
+// order, where a branch was mispredicted about half the time (bench/esys/README.md).  n × e is
+// the same products of the same values as with e picked by a branch: the same bits.
 inline std::array<double, 3> normal_to(const std::array<double, 3>& n) {
   using namespace parallel_bond_detail;
-  const V3 e = std::abs(n[0]) <= std::abs(n[1]) && std::abs(n[0]) <= std::abs(n[2])
-                   ? V3{1, 0, 0}
-                   : (std::abs(n[1]) <= std::abs(n[2]) ? V3{0, 1, 0} : V3{0, 0, 1});
+  const double ax = std::abs(n[0]), ay = std::abs(n[1]), az = std::abs(n[2]);
+  const bool along_x = (ax <= ay) & (ax <= az);
+  const bool along_y = !along_x & (ay <= az);
+  const bool along_z = !along_x & !along_y;
+  const V3 e = {static_cast<double>(along_x), static_cast<double>(along_y),
+                static_cast<double>(along_z)};
   const V3 p = cross(n, e);
   return scale(1.0 / std::sqrt(dot(p, p)), p);
 }

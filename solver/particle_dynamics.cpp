@@ -361,6 +361,7 @@ void Simulation::rebuild_neighbours() {
   state_.contact_sy.swap(sy);
   state_.contact_sz.swap(sz);
   p.contacts.swap(list);
+  p.live_breaks = ParticleRun::kStale;
   p.build_x = state_.x;
   p.build_y = state_.y;
   p.build_z = state_.z;
@@ -449,6 +450,7 @@ void Simulation::bond_forces() {
       for (std::size_t s = colour; s < slabs; s += 2) {
         double stored = 0.0, dissipated = 0.0, work = 0.0;
         double e_shear = 0.0, e_bending = 0.0, e_twist = 0.0, modes = 0.0;
+        std::size_t breaks = 0;
         const std::size_t end = begin[s + 1];
         for (std::size_t b = begin[s]; b < end; ++b) {
           const std::uint32_t a = na[b], c = nb[b];
@@ -510,7 +512,10 @@ void Simulation::bond_forces() {
           r.normal_force = force;
           work += 0.5 * (f_prev[b] + force) * (length - l_prev[b]);
           if constexpr (kCommit) {
-            if (history >= er[b] && history_before < er[b]) break_time[b] = now;
+            if (history >= er[b] && history_before < er[b]) {
+              break_time[b] = now;
+              ++breaks;
+            }
             emax[b] = history;
             f_prev[b] = force;
             l_prev[b] = length;
@@ -541,7 +546,13 @@ void Simulation::bond_forces() {
             add_virial(stress + kStressComponents * c, scale(-1.0, half), loads.force_j);
           }
         }
-        if constexpr (kCommit) slab_work[s] += work;
+        if constexpr (kCommit) {
+          slab_work[s] += work;
+          if (breaks > 0) {
+#pragma omp atomic
+            p.bond_breaks += breaks;
+          }
+        }
         if constexpr (kEnergy) {
           slab_stored_[s] = stored;
           slab_dissipated_[s] = dissipated;
@@ -630,13 +641,22 @@ void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offse
     const double moved = wall_travel(wall, t) - wall_travel(wall, std::max(t - dt, 0.0));
     wall_vel[w] = scale(t > 0.0 ? moved / dt : 0.0, wall.velocity);
   }
+  if (p.live_breaks != p.bond_breaks) {
+    // The candidates not joined by an intact bond, in key order (see ParticleRun::live).
+    p.live.clear();
+    for (std::size_t c = 0; c < p.contacts.size(); ++c) {
+      const ParticleContact& ct = p.contacts[c];
+      if (!ct.wall && ct.bond >= 0 && emax[ct.bond] < er[ct.bond]) continue;  // intact bond
+      p.live.push_back(static_cast<std::uint32_t>(c));
+    }
+    p.live_breaks = p.bond_breaks;
+  }
   double energy_sum = 0.0, friction_sum = 0.0;
   std::size_t active = 0;
-  for (std::size_t c = 0; c < p.contacts.size(); ++c) {
+  for (const std::uint32_t c : p.live) {
     const ParticleContact& ct = p.contacts[c];
     const std::uint32_t i = ct.i;
     V3 spring{state_.contact_sx[c], state_.contact_sy[c], state_.contact_sz[c]};
-    if (!ct.wall && ct.bond >= 0 && emax[ct.bond] < er[ct.bond]) continue;  // intact bond
     const V3 xi{x[i], y[i], z[i]};
     V3 normal;  // from i to j (pair) or from the wall into the specimen (wall)
     double overlap, arm_i, arm_j = 0.0;
@@ -745,16 +765,39 @@ void Simulation::advance_rotations(bool /*record*/, bool commit) {
   const double dt = dt_, c = settings_.damping;
   const double keep = 1.0 - 0.5 * c * dt, inv_gain = 1.0 / (1.0 + 0.5 * c * dt);
   const bool planar = rm.dimension == 2;
-  double old2 = 0.0, cross_sum = 0.0, new2 = 0.0;
+  const double* wx = state_.wx.data();
+  const double* wy = state_.wy.data();
+  const double* wz = state_.wz.data();
+  double* wnx = p.wnx.data();
+  double* wny = p.wny.data();
+  double* wnz = p.wnz.data();
+  double* qw = state_.qw.data();
+  double* qx = state_.qx.data();
+  double* qy = state_.qy.data();
+  double* qz = state_.qz.data();
+  // Per particle and independent (the exponential map's cos/sin is most of the cost): in
+  // parallel.  The ledger's sums below stay one serial pass in node order, as before.
+#pragma omp parallel for num_threads(threads_) schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     const double s = dt * p.inv_inertia[i];
-    const double ox = state_.wx[i], oy = state_.wy[i], oz = state_.wz[i];
-    const double nx = planar ? 0.0 : (keep * ox + s * p.mx[i]) * inv_gain;
-    const double ny = planar ? 0.0 : (keep * oy + s * p.my[i]) * inv_gain;
-    const double nz = (keep * oz + s * p.mz[i]) * inv_gain;
-    p.wnx[i] = nx;
-    p.wny[i] = ny;
-    p.wnz[i] = nz;
+    const double nx = planar ? 0.0 : (keep * wx[i] + s * p.mx[i]) * inv_gain;
+    const double ny = planar ? 0.0 : (keep * wy[i] + s * p.my[i]) * inv_gain;
+    const double nz = (keep * wz[i] + s * p.mz[i]) * inv_gain;
+    wnx[i] = nx;
+    wny[i] = ny;
+    wnz[i] = nz;
+    if (commit) {
+      const Quaternion q = advance_orientation({qw[i], qx[i], qy[i], qz[i]}, {nx, ny, nz}, dt);
+      qw[i] = q.w;
+      qx[i] = q.x;
+      qy[i] = q.y;
+      qz[i] = q.z;
+    }
+  }
+  double old2 = 0.0, cross_sum = 0.0, new2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double ox = wx[i], oy = wy[i], oz = wz[i];
+    const double nx = wnx[i], ny = wny[i], nz = wnz[i];
     const double inertia = rm.inertia[i];
     old2 += inertia * (ox * ox + oy * oy + oz * oz);
     cross_sum += inertia * (ox * nx + oy * ny + oz * nz);
@@ -763,16 +806,6 @@ void Simulation::advance_rotations(bool /*record*/, bool commit) {
   p.rot_old2 = old2;
   p.rot_cross = cross_sum;
   p.rot_new2 = new2;
-  if (!commit) return;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Quaternion q =
-        advance_orientation({state_.qw[i], state_.qx[i], state_.qy[i], state_.qz[i]},
-                            {p.wnx[i], p.wny[i], p.wnz[i]}, dt);
-    state_.qw[i] = q.w;
-    state_.qx[i] = q.x;
-    state_.qy[i] = q.y;
-    state_.qz[i] = q.z;
-  }
 }
 
 std::size_t Simulation::contact_candidates() const {

@@ -30,7 +30,15 @@ struct ParticleRun {
   std::vector<double> p0x, p0y, p0z;  // its twist reference normal_to(n0) (parallel_bond.hpp)
   std::vector<double> slab_shear, slab_bending, slab_twist, slab_modes;  // per slab
   std::vector<std::pair<std::uint64_t, std::uint32_t>> bond_of_pair;     // sorted by key
-  std::vector<ParticleContact> contacts;          // sorted by key, aligned with State::contact_key
+  std::vector<ParticleContact> contacts;  // sorted by key, aligned with State::contact_key
+  // The candidates contact_forces evaluates: the indices (in key order) of `contacts` that are
+  // not joined by an intact bond.  An intact bond's pair is skipped anyway, and in a bonded
+  // specimen those are nearly all the candidates (105 k of 106 k in bench/esys).  Rebuilt when
+  // `bond_breaks` (counted by every code path that breaks a bond) differs from `live_breaks`,
+  // and after every list build (live_breaks = kStale).
+  static constexpr std::size_t kStale = static_cast<std::size_t>(-1);
+  std::vector<std::uint32_t> live;
+  std::size_t bond_breaks = 0, live_breaks = kStale;
   std::vector<double> build_x, build_y, build_z;  // positions at the last list build
   std::vector<double> build_wall_travel;          // ∫ramp of each wall at the last build
   double max_radius = 0.0, skin = 0.0;

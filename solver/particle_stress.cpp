@@ -107,6 +107,7 @@ void Simulation::finish_particle_stress(bool commit) {
     emax[b] = er[b];
     state_.break_time[b] = state_.time;
     ++p.stress_broken;
+    ++p.bond_breaks;
   }
 }
 

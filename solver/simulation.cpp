@@ -329,10 +329,16 @@ bool Simulation::advance(bool record, bool commit) {
       // The list holds every touching pair while no particle has moved half the skin (and no
       // wall the rest of it) since it was built.
       const ParticleRun& p = *prun_;
-      double moved2 = 0.0;
+      const double* px = state_.x.data();
+      const double* py = state_.y.data();
+      const double* pz = state_.z.data();
+      const double* bx = p.build_x.data();
+      const double* by = p.build_y.data();
+      const double* bz = p.build_z.data();
+      double moved2 = 0.0;  // a maximum: the same whatever the order, so in parallel
+#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : moved2)
       for (std::size_t i = 0; i < n; ++i) {
-        const double dx = state_.x[i] - p.build_x[i], dy = state_.y[i] - p.build_y[i],
-                     dz = state_.z[i] - p.build_z[i];
+        const double dx = px[i] - bx[i], dy = py[i] - by[i], dz = pz[i] - bz[i];
         moved2 = std::max(moved2, dx * dx + dy * dy + dz * dz);
       }
       double wall_moved = 0.0;
