@@ -90,15 +90,107 @@ inline V3 apply(const double* m, const V3& v) {
 inline V3 transverse(const V3& n, const V3& v) {
   return sub(v, scale(dot(n, v), n));
 }
+
+// The same operations on std::array<T, 3> for T = BondLanes (several bonds at once, one per
+// lane; see BondLanes below).  Each lane does exactly what the double version does, in the same
+// order: the lanes' results are the scalar results bit for bit (IEEE +, −, ×, ÷, √ are correctly
+// rounded in either form, and the build contracts no multiply-add).  For T = double the
+// non-template overloads above are the better match and are the ones called.
+template <class T>
+using V3T = std::array<T, 3>;
+template <class T>
+inline V3T<T> cross(const V3T<T>& a, const V3T<T>& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+template <class T>
+inline T dot(const V3T<T>& a, const V3T<T>& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+template <class S, class T>
+inline V3T<T> scale(const S& s, const V3T<T>& a) {
+  return {s * a[0], s * a[1], s * a[2]};
+}
+template <class T>
+inline V3T<T> add(const V3T<T>& a, const V3T<T>& b) {
+  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
+}
+template <class T>
+inline V3T<T> sub(const V3T<T>& a, const V3T<T>& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+template <class T>
+inline V3T<T> apply(const T* m, const V3T<T>& v) {
+  return {m[0] * v[0] + m[1] * v[1] + m[2] * v[2], m[3] * v[0] + m[4] * v[1] + m[5] * v[2],
+          m[6] * v[0] + m[7] * v[1] + m[8] * v[2]};
+}
+template <class T>
+inline V3T<T> transverse(const V3T<T>& n, const V3T<T>& v) {
+  return sub(v, scale(dot(n, v), n));
+}
 }  // namespace parallel_bond_detail
 
-// Deformation in the bond frame (e_1 = n, e_2 = t1, e_3 = t2; see bond_kinematics).
-struct BondDeformation {
-  double normal_elongation = 0.0;   // u_n = ℓ − L [m]
-  std::array<double, 2> shear{};    // u_s [m]
-  std::array<double, 2> bending{};  // θ_b [rad]
-  double twist = 0.0;               // θ_t [rad]
+// Several bonds evaluated at once by the bond loop (solver/particle_dynamics.cpp), one per lane of
+// a GCC vector: 4 with AVX (an -DLDEM_NATIVE=ON build on a machine that has it), 2 otherwise (SSE2,
+// every x86-64).  Element-wise arithmetic on these is the scalar arithmetic per lane.
+#if defined(__AVX__)
+inline constexpr int kBondLanes = 4;
+#else
+inline constexpr int kBondLanes = 2;
+#endif
+using BondLanes = double __attribute__((vector_size(sizeof(double) * kBondLanes)));
+using BondLaneMask = long long __attribute__((vector_size(sizeof(double) * kBondLanes)));
+
+// The lanes {f(0), f(1), …}.
+template <class F>
+[[gnu::always_inline]] inline BondLanes make_lanes(F f) {
+  if constexpr (kBondLanes == 4) {
+    return BondLanes{f(0), f(1), f(2), f(3)};
+  } else {
+    return BondLanes{f(0), f(1)};
+  }
+}
+
+// |x|, √x and the 0/1 axis choice of normal_to, for double and for BondLanes (same bits per
+// lane: |x| clears the sign bit as fabs does; √ per lane).
+inline double abs_of(double x) {
+  return std::abs(x);
+}
+inline double sqrt_of(double x) {
+  return std::sqrt(x);
+}
+inline BondLanes abs_of(BondLanes x) {
+  return reinterpret_cast<BondLanes>(reinterpret_cast<BondLaneMask>(x) &
+                                     static_cast<long long>(0x7fffffffffffffffULL));
+}
+inline BondLanes sqrt_of(BondLanes x) {
+  return make_lanes([&](int l) { return std::sqrt(x[l]); });
+}
+// e = the axis of the smallest of |n_x|, |n_y|, |n_z| (the first of equals) as 0/1 components.
+inline std::array<double, 3> smallest_axis(double ax, double ay, double az) {
+  const bool along_x = (ax <= ay) & (ax <= az);
+  const bool along_y = !along_x & (ay <= az);
+  const bool along_z = !along_x & !along_y;
+  return {static_cast<double>(along_x), static_cast<double>(along_y), static_cast<double>(along_z)};
+}
+inline std::array<BondLanes, 3> smallest_axis(BondLanes ax, BondLanes ay, BondLanes az) {
+  const BondLaneMask along_x = (ax <= ay) & (ax <= az);  // lanes: −1 (true) or 0
+  const BondLaneMask along_y = ~along_x & (ay <= az);
+  const BondLaneMask along_z = ~along_x & ~along_y;
+  const BondLaneMask one = reinterpret_cast<BondLaneMask>(BondLanes{} + 1.0);
+  return {reinterpret_cast<BondLanes>(along_x & one), reinterpret_cast<BondLanes>(along_y & one),
+          reinterpret_cast<BondLanes>(along_z & one)};
+}
+
+// Deformation in the bond frame (e_1 = n, e_2 = t1, e_3 = t2; see bond_kinematics); T = double,
+// or BondLanes for several bonds.
+template <class T>
+struct BondDeformationT {
+  T normal_elongation{};       // u_n = ℓ − L [m]
+  std::array<T, 2> shear{};    // u_s [m]
+  std::array<T, 2> bending{};  // θ_b [rad]
+  T twist{};                   // θ_t [rad]
 };
+using BondDeformation = BondDeformationT<double>;
 
 struct BondState {
   double max_normal_strain = 0.0;  // ε_max of the RochaBilinear normal part
@@ -258,30 +350,31 @@ struct BondPose {
   std::array<double, 9> rotation_j{1, 0, 0, 0, 1, 0, 0, 0, 1};
 };
 
-// Everything the back-mapping needs, and the deformation.
-struct BondKinematics {
-  BondDeformation deformation;
-  double length = 0.0;                       // ℓ [m]
-  std::array<double, 3> axis{}, t1{}, t2{};  // n and the transverse basis
-  std::array<double, 3> arm_i{}, arm_j{};    // a_i, a_j
-  std::array<double, 3> ref_i{}, ref_j{};    // p_i, p_j
+// Everything the back-mapping needs, and the deformation (T = double, or BondLanes).
+template <class T>
+struct BondKinematicsT {
+  BondDeformationT<T> deformation;
+  T length{};                           // ℓ [m]
+  std::array<T, 3> axis{}, t1{}, t2{};  // n and the transverse basis
+  std::array<T, 3> arm_i{}, arm_j{};    // a_i, a_j
+  std::array<T, 3> ref_i{}, ref_j{};    // p_i, p_j
 };
+using BondKinematics = BondKinematicsT<double>;
 
 // A unit vector normal to n, a fixed function of n (the twist reference p0, and t1): n × e with
 // e the axis of n's smallest component (the first of equals).  The axis is chosen without a
 // branch, as 0/1 components of e: the bond loop calls this per bond with directions in random
 // order, where a branch was mispredicted about half the time (bench/esys/README.md).  n × e is
 // the same products of the same values as with e picked by a branch: the same bits.
-inline std::array<double, 3> normal_to(const std::array<double, 3>& n) {
+template <class T>
+[[gnu::always_inline]] inline std::array<T, 3> normal_to_lanes(const std::array<T, 3>& n) {
   using namespace parallel_bond_detail;
-  const double ax = std::abs(n[0]), ay = std::abs(n[1]), az = std::abs(n[2]);
-  const bool along_x = (ax <= ay) & (ax <= az);
-  const bool along_y = !along_x & (ay <= az);
-  const bool along_z = !along_x & !along_y;
-  const V3 e = {static_cast<double>(along_x), static_cast<double>(along_y),
-                static_cast<double>(along_z)};
-  const V3 p = cross(n, e);
-  return scale(1.0 / std::sqrt(dot(p, p)), p);
+  const std::array<T, 3> e = smallest_axis(abs_of(n[0]), abs_of(n[1]), abs_of(n[2]));
+  const std::array<T, 3> p = cross(n, e);
+  return scale(1.0 / sqrt_of(dot(p, p)), p);
+}
+inline std::array<double, 3> normal_to(const std::array<double, 3>& n) {
+  return normal_to_lanes<double>(n);
 }
 
 // The kinematics with the twist reference p0 = normal_to(n0) given: p0 depends on the rest state
@@ -289,29 +382,39 @@ inline std::array<double, 3> normal_to(const std::array<double, 3>& n) {
 // row-major 3×3 blocks at rotation_i[0..8], rotation_j[0..8].  Always inlined: called once per
 // bond per step, and a call returning this struct through memory cost a third of the particle
 // step (bench/esys/README.md).  The same operations in the same order as ever: bit-identical.
-[[gnu::always_inline]] inline BondKinematics bond_kinematics(
-    const std::array<double, 3>& separation, const std::array<double, 3>& reference_direction,
-    const std::array<double, 3>& twist_reference, const double* rotation_i,
-    const double* rotation_j, double rest_length) {
+// bond_kinematics_lanes is the same for T = BondLanes, several bonds at once.
+template <class T>
+[[gnu::always_inline]] inline BondKinematicsT<T> bond_kinematics_lanes(
+    const std::array<T, 3>& separation, const std::array<T, 3>& reference_direction,
+    const std::array<T, 3>& twist_reference, const T* rotation_i, const T* rotation_j,
+    const T& rest_length) {
   using namespace parallel_bond_detail;
-  BondKinematics k;
-  k.length = std::sqrt(dot(separation, separation));
-  const V3 n = scale(1.0 / k.length, separation);
+  using V = std::array<T, 3>;
+  BondKinematicsT<T> k;
+  k.length = sqrt_of(dot(separation, separation));
+  const V n = scale(1.0 / k.length, separation);
   k.axis = n;
-  k.t1 = normal_to(n);
+  k.t1 = normal_to_lanes(n);
   k.t2 = cross(n, k.t1);
   k.arm_i = apply(rotation_i, reference_direction);
   k.arm_j = apply(rotation_j, reference_direction);
   k.ref_i = apply(rotation_i, twist_reference);
   k.ref_j = apply(rotation_j, twist_reference);
-  const V3 theta_i = cross(n, k.arm_i), theta_j = cross(n, k.arm_j);
-  const V3 us = scale(0.5 * rest_length, add(theta_i, theta_j));
-  const V3 tb = sub(theta_j, theta_i);
+  const V theta_i = cross(n, k.arm_i), theta_j = cross(n, k.arm_j);
+  const V us = scale(0.5 * rest_length, add(theta_i, theta_j));
+  const V tb = sub(theta_j, theta_i);
   k.deformation.normal_elongation = k.length - rest_length;
   k.deformation.shear = {dot(us, k.t1), dot(us, k.t2)};
   k.deformation.bending = {dot(tb, k.t1), dot(tb, k.t2)};
   k.deformation.twist = dot(n, cross(k.ref_i, k.ref_j));
   return k;
+}
+[[gnu::always_inline]] inline BondKinematics bond_kinematics(
+    const std::array<double, 3>& separation, const std::array<double, 3>& reference_direction,
+    const std::array<double, 3>& twist_reference, const double* rotation_i,
+    const double* rotation_j, double rest_length) {
+  return bond_kinematics_lanes<double>(separation, reference_direction, twist_reference, rotation_i,
+                                       rotation_j, rest_length);
 }
 
 inline BondKinematics bond_kinematics(const BondPose& pose, double rest_length) {
@@ -327,22 +430,34 @@ inline BondKinematics bond_kinematics(const BondPose& pose, double rest_length) 
 //   ∂E/∂(x_j − x_i) = F_n n + [(a_i × g_i) + (a_j × g_j) + M_t (p_i × p_j)]_⊥ / ℓ,
 //   ∂E/∂φ_i = a_i × (g_i × n) + M_t p_i × (p_j × n),  ∂E/∂φ_j = a_j × (g_j × n) + M_t p_j × (n ×
 //   p_i).
-struct BondLoads {
-  std::array<double, 3> force_i{}, force_j{}, moment_i{}, moment_j{};  // [N], [N·m]
+template <class T>
+struct BondLoadsT {
+  std::array<T, 3> force_i{}, force_j{}, moment_i{}, moment_j{};  // [N], [N·m]
 };
-[[gnu::always_inline]] inline BondLoads bond_loads(const BondKinematics& k, const BondResponse& r,
-                                                   double rest_length) {
+using BondLoads = BondLoadsT<double>;
+// The generalised forces of BondResponse for T = double or BondLanes.
+template <class T>
+struct BondActionT {
+  T normal_force{};
+  std::array<T, 2> shear_force{}, bending_moment{};
+  T twist_moment{};
+};
+template <class T>
+[[gnu::always_inline]] inline BondLoadsT<T> bond_loads_lanes(const BondKinematicsT<T>& k,
+                                                             const BondActionT<T>& r,
+                                                             const T& rest_length) {
   using namespace parallel_bond_detail;
-  const V3& n = k.axis;
-  const V3 fs = add(scale(r.shear_force[0], k.t1), scale(r.shear_force[1], k.t2));
-  const V3 mb = add(scale(r.bending_moment[0], k.t1), scale(r.bending_moment[1], k.t2));
-  const V3 gi = sub(scale(0.5 * rest_length, fs), mb);
-  const V3 gj = add(scale(0.5 * rest_length, fs), mb);
-  const double mt = r.twist_moment;
-  const V3 rotational =
+  using V = std::array<T, 3>;
+  const V& n = k.axis;
+  const V fs = add(scale(r.shear_force[0], k.t1), scale(r.shear_force[1], k.t2));
+  const V mb = add(scale(r.bending_moment[0], k.t1), scale(r.bending_moment[1], k.t2));
+  const V gi = sub(scale(0.5 * rest_length, fs), mb);
+  const V gj = add(scale(0.5 * rest_length, fs), mb);
+  const T mt = r.twist_moment;
+  const V rotational =
       add(add(cross(k.arm_i, gi), cross(k.arm_j, gj)), scale(mt, cross(k.ref_i, k.ref_j)));
-  const V3 de_dr = add(scale(r.normal_force, n), scale(1.0 / k.length, transverse(n, rotational)));
-  BondLoads out;
+  const V de_dr = add(scale(r.normal_force, n), scale(1.0 / k.length, transverse(n, rotational)));
+  BondLoadsT<T> out;
   out.force_j = scale(-1.0, de_dr);
   out.force_i = de_dr;
   out.moment_i =
@@ -350,6 +465,11 @@ struct BondLoads {
   out.moment_j =
       scale(-1.0, add(cross(k.arm_j, cross(gj, n)), scale(mt, cross(k.ref_j, cross(n, k.ref_i)))));
   return out;
+}
+[[gnu::always_inline]] inline BondLoads bond_loads(const BondKinematics& k, const BondResponse& r,
+                                                   double rest_length) {
+  return bond_loads_lanes<double>(
+      k, {r.normal_force, r.shear_force, r.bending_moment, r.twist_moment}, rest_length);
 }
 
 }  // namespace ldem

@@ -451,36 +451,21 @@ void Simulation::bond_forces() {
         double stored = 0.0, dissipated = 0.0, work = 0.0;
         double e_shear = 0.0, e_bending = 0.0, e_twist = 0.0, modes = 0.0;
         std::size_t breaks = 0;
-        const std::size_t end = begin[s + 1];
-        for (std::size_t b = begin[s]; b < end; ++b) {
-          const std::uint32_t a = na[b], c = nb[b];
-          // The partner c is scattered in memory (within a Morton neighbourhood): fetch its
-          // blocks a few bonds ahead, so their cache misses overlap the arithmetic of this bond.
-          if (b + kPrefetchAhead < end) {
-            const std::uint32_t c_ahead = nb[b + kPrefetchAhead];
-            __builtin_prefetch(frame + kFrame * c_ahead);
-            __builtin_prefetch(frame + kFrame * c_ahead + 8);
-            __builtin_prefetch(bond_load + kLoad * c_ahead, 1);
-          }
-          const double* frame_a = frame + kFrame * a;
-          const double* frame_c = frame + kFrame * c;
-          const V3 separation = {frame_c[9] - frame_a[9], frame_c[10] - frame_a[10],
-                                 frame_c[11] - frame_a[11]};
-          const BondKinematics k =
-              bond_kinematics(separation, {n0x[b], n0y[b], n0z[b]}, {p0x[b], p0y[b], p0z[b]},
-                              frame_a, frame_c, l0[b]);
-          const double length = k.length;
+        // The law of bond b at its current length and deformation: advances and (on commit)
+        // stores its state, books its sums, and returns its generalised forces in r; false when
+        // it carries nothing (broken).  Called per bond in stored order, by the lane groups and
+        // by the scalar tail alike.
+        const auto respond = [&](std::size_t b, double length, const BondDeformation& q,
+                                 BondResponse& r) __attribute__((always_inline)) {
           const double strain = length * inv_l0[b] - 1.0;
           const RochaBilinear law{ea[b], ep[b], er[b], kink_r, kink_psi};
           const double history_before = emax[b];
           double history = history_before;
           double force = law.force(strain, history);
           double diss = bond_diss[b];
-          BondResponse r;
           if (history < er[b]) {
             // Beam modes, softened with the bar's secant integrity (parallel_bond.hpp).
             const double d = law.integrity(history);
-            const BondDeformation& q = k.deformation;
             const double ws = 0.5 * ks[b] * (q.shear[0] * q.shear[0] + q.shear[1] * q.shear[1]);
             const double wb =
                 0.5 * kb[b] * (q.bending[0] * q.bending[0] + q.bending[1] * q.bending[1]);
@@ -529,8 +514,12 @@ void Simulation::bond_forces() {
             e_twist += r.energy_twist;
             modes += diss;
           }
-          if (force == 0.0 && history >= er[b]) continue;
-          const BondLoads loads = bond_loads(k, r, l0[b]);
+          return !(force == 0.0 && history >= er[b]);
+        };
+        // Bond b's loads added to its two particles (and the virial), in stored order.
+        const auto scatter = [&](std::size_t b, const BondLoads& loads, const V3& separation)
+            __attribute__((always_inline)) {
+          const std::uint32_t a = na[b], c = nb[b];
           double* load_a = bond_load + kLoad * a;
           double* load_c = bond_load + kLoad * c;
           for (int e = 0; e < 3; ++e) {
@@ -545,6 +534,94 @@ void Simulation::bond_forces() {
             add_virial(stress + kStressComponents * a, half, loads.force_i);
             add_virial(stress + kStressComponents * c, scale(-1.0, half), loads.force_j);
           }
+        };
+        const std::size_t first = begin[s], end = begin[s + 1];
+        // The partner c is scattered in memory (within a Morton neighbourhood): fetch its
+        // blocks a few bonds ahead, so their cache misses overlap the arithmetic of this bond.
+        const auto prefetch = [&](std::size_t b) __attribute__((always_inline)) {
+          if (b < end) {
+            const std::uint32_t c_ahead = nb[b];
+            __builtin_prefetch(frame + kFrame * c_ahead);
+            __builtin_prefetch(frame + kFrame * c_ahead + 8);
+            __builtin_prefetch(bond_load + kLoad * c_ahead, 1);
+          }
+        };
+        // Groups of kBondLanes consecutive bonds: the kinematics and the back-mapping to loads
+        // (most of the arithmetic) one bond per lane, the law and the scatter per bond in stored
+        // order.  The laws of a group do not read what its scatters write, so each bond sees
+        // and produces exactly what the one-bond-at-a-time loop did: the same bits.
+        constexpr std::size_t kLanes = kBondLanes;
+        std::size_t b = first;
+        for (; b + kLanes <= end; b += kLanes) {
+          for (std::size_t l = 0; l < kLanes; ++l) prefetch(b + l + kPrefetchAhead);
+          const double* frame_a[kLanes];
+          const double* frame_c[kLanes];
+          for (std::size_t l = 0; l < kLanes; ++l) {
+            frame_a[l] = frame + kFrame * na[b + l];
+            frame_c[l] = frame + kFrame * nb[b + l];
+          }
+          std::array<BondLanes, 3> separation;
+          std::array<BondLanes, 9> rot_a, rot_c;
+          for (int e = 0; e < 3; ++e) {
+            separation[e] =
+                make_lanes([&](int l) { return frame_c[l][9 + e] - frame_a[l][9 + e]; });
+          }
+          for (int e = 0; e < 9; ++e) {
+            rot_a[e] = make_lanes([&](int l) { return frame_a[l][e]; });
+            rot_c[e] = make_lanes([&](int l) { return frame_c[l][e]; });
+          }
+          const auto bond_lanes = [&](const double* column) {
+            return make_lanes([&](int l) { return column[b + l]; });
+          };
+          const std::array<BondLanes, 3> n0 = {bond_lanes(n0x), bond_lanes(n0y), bond_lanes(n0z)};
+          const std::array<BondLanes, 3> p0 = {bond_lanes(p0x), bond_lanes(p0y), bond_lanes(p0z)};
+          const BondLanes rest = bond_lanes(l0);
+          const BondKinematicsT<BondLanes> k = bond_kinematics_lanes<BondLanes>(
+              separation, n0, p0, rot_a.data(), rot_c.data(), rest);
+          BondResponse r[kLanes];
+          bool carries[kLanes];
+          for (std::size_t l = 0; l < kLanes; ++l) {
+            const BondDeformationT<BondLanes>& qv = k.deformation;
+            BondDeformation q;
+            q.normal_elongation = qv.normal_elongation[l];
+            q.shear = {qv.shear[0][l], qv.shear[1][l]};
+            q.bending = {qv.bending[0][l], qv.bending[1][l]};
+            q.twist = qv.twist[l];
+            carries[l] = respond(b + l, k.length[l], q, r[l]);
+          }
+          BondActionT<BondLanes> action;
+          action.normal_force = make_lanes([&](int l) { return r[l].normal_force; });
+          for (int e = 0; e < 2; ++e) {
+            action.shear_force[e] = make_lanes([&](int l) { return r[l].shear_force[e]; });
+            action.bending_moment[e] = make_lanes([&](int l) { return r[l].bending_moment[e]; });
+          }
+          action.twist_moment = make_lanes([&](int l) { return r[l].twist_moment; });
+          const BondLoadsT<BondLanes> lv = bond_loads_lanes<BondLanes>(k, action, rest);
+          for (std::size_t l = 0; l < kLanes; ++l) {
+            if (!carries[l]) continue;
+            BondLoads loads;
+            for (int e = 0; e < 3; ++e) {
+              loads.force_i[e] = lv.force_i[e][l];
+              loads.force_j[e] = lv.force_j[e][l];
+              loads.moment_i[e] = lv.moment_i[e][l];
+              loads.moment_j[e] = lv.moment_j[e][l];
+            }
+            scatter(b + l, loads, {separation[0][l], separation[1][l], separation[2][l]});
+          }
+        }
+        // The slab's last bonds, one at a time (the same operations as one lane).
+        for (; b < end; ++b) {
+          prefetch(b + kPrefetchAhead);
+          const double* frame_a = frame + kFrame * na[b];
+          const double* frame_c = frame + kFrame * nb[b];
+          const V3 separation = {frame_c[9] - frame_a[9], frame_c[10] - frame_a[10],
+                                 frame_c[11] - frame_a[11]};
+          const BondKinematics k =
+              bond_kinematics(separation, {n0x[b], n0y[b], n0z[b]}, {p0x[b], p0y[b], p0z[b]},
+                              frame_a, frame_c, l0[b]);
+          BondResponse r;
+          if (!respond(b, k.length, k.deformation, r)) continue;
+          scatter(b, bond_loads(k, r, l0[b]), separation);
         }
         if constexpr (kCommit) {
           slab_work[s] += work;
