@@ -25,6 +25,7 @@
 #include <fstream>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "driver/model.hpp"
 #include "io/case_spec.hpp"
@@ -49,6 +50,19 @@ double cpu_seconds() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Busy and total jiffies of all cores (/proc/stat): how busy the machine was, whoever ran.
+std::pair<double, double> machine_jiffies() {
+  std::ifstream stat("/proc/stat");
+  std::string cpu;
+  stat >> cpu;
+  double total = 0.0, idle = 0.0, v = 0.0;
+  for (int k = 0; k < 10 && stat >> v; ++k) {
+    total += v;
+    if (k == 3 || k == 4) idle += v;  // idle, iowait
+  }
+  return {total - idle, total};
 }
 
 // Interleaves the low 21 bits of x, y, z (Morton code).
@@ -153,6 +167,7 @@ damping = 0.0
   const double setup_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - tb).count();
   for (int s = 0; s < warmup; ++s) sim->step(false);
+  const auto [busy0, total0] = machine_jiffies();
   const double c0 = cpu_seconds();
   const auto t0 = std::chrono::steady_clock::now();
   for (int s = 0; s < steps; ++s) {
@@ -163,6 +178,11 @@ damping = 0.0
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double cpu = cpu_seconds() - c0;
+  const auto [busy1, total1] = machine_jiffies();
+  // Cores the whole machine kept busy during the timed steps: with cpu_per_wall, how much of the
+  // machine other processes took.
+  const double busy_cores = (busy1 - busy0) / std::max(total1 - total0, 1.0) *
+                            static_cast<double>(std::max(1U, std::thread::hardware_concurrency()));
   const std::size_t bonds = model.network().bars.size();
   // The bond loop's parallel grain (Network::arrange_slabs): slabs and the bonds of the largest.
   const auto& slab_begin = model.network().bars.slab_begin;
@@ -177,11 +197,11 @@ damping = 0.0
   for (std::size_t i = 0; i < st.y.size(); ++i) checksum += st.y[i] * 1e3 + st.vy[i];
   std::printf(
       "code=ldem particles=%zu bonds=%zu threads=%d steps=%d dt=%.6g setup_s=%.2f "
-      "wall_s=%.4f step_ms=%.4f bond_updates_per_s=%.4g cpu_per_wall=%.2f "
+      "wall_s=%.4f step_ms=%.4f bond_updates_per_s=%.4g cpu_per_wall=%.2f machine_busy_cores=%.2f "
       "contacts=%zu candidates=%zu list_builds=%zu broken=%zu slabs=%zu largest_slab=%zu "
       "checksum=%.17g\n",
       model.network().nodes.size(), bonds, threads, steps, sim->dt(), setup_s, wall,
-      1e3 * wall / steps, static_cast<double>(bonds) * steps / wall, cpu / wall,
+      1e3 * wall / steps, static_cast<double>(bonds) * steps / wall, cpu / wall, busy_cores,
       sim->active_contacts(), sim->contact_candidates(), sim->neighbour_list_builds(),
       sim->broken_bar_count(), slabs, largest_slab, checksum);
   return 0;

@@ -730,7 +730,18 @@ void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offse
   }
   double energy_sum = 0.0, friction_sum = 0.0;
   std::size_t active = 0;
-  for (const std::uint32_t c : p.live) {
+  const std::size_t live = p.live.size();
+  constexpr std::size_t kPrefetchAhead = 8;  // candidates
+  for (std::size_t k = 0; k < live; ++k) {
+    // The live candidates are scattered over the list and its spring columns: fetch ahead.
+    if (k + kPrefetchAhead < live) {
+      const std::uint32_t ahead = p.live[k + kPrefetchAhead];
+      __builtin_prefetch(&p.contacts[ahead]);
+      __builtin_prefetch(&state_.contact_sx[ahead]);
+      __builtin_prefetch(&state_.contact_sy[ahead]);
+      __builtin_prefetch(&state_.contact_sz[ahead]);
+    }
+    const std::uint32_t c = p.live[k];
     const ParticleContact& ct = p.contacts[c];
     const std::uint32_t i = ct.i;
     V3 spring{state_.contact_sx[c], state_.contact_sy[c], state_.contact_sz[c]};

@@ -10,6 +10,7 @@ central bonds, NRotElasticPrms between unbonded particles.  Both: rigid walls at
 and at the top (moving down at 0.05 m/s) with NRotElasticWallPrms, no damping.  Bond strengths
 are set so that nothing breaks.  Prints one line "key=value ...".
 """
+import os
 import sys
 import time
 
@@ -89,6 +90,17 @@ for _ in range(warmup):
     sim.moveWallBy("top", wall_step)
     sim.runTimeStep()
 print(f"# {warmup} warm-up steps {time.perf_counter() - t_warm:.2f} s", flush=True)
+
+
+def machine_jiffies():
+    """(busy, total) jiffies of all cores from /proc/stat: how busy the machine was, whoever ran."""
+    with open("/proc/stat") as stat:
+        v = [int(x) for x in stat.readline().split()[1:]]
+    idle = v[3] + v[4]  # idle + iowait
+    return sum(v) - idle, sum(v)
+
+
+busy0, total0 = machine_jiffies()
 c0 = time.process_time()
 t0 = time.perf_counter()
 for _ in range(steps):
@@ -96,8 +108,11 @@ for _ in range(steps):
     sim.runTimeStep()
 wall = time.perf_counter() - t0
 cpu = time.process_time() - c0
+busy1, total1 = machine_jiffies()
+busy_cores = (busy1 - busy0) / max(total1 - total0, 1) * os.cpu_count()
 print(f"code=esys_{kind} particles={sim.getNumParticles()} bonds_in_file={n_bonds} workers=2 "
       f"steps={steps} dt={dt:.6g} wall_s={wall:.4f} step_ms={1e3 * wall / steps:.4f} "
       f"bond_updates_per_s={n_bonds * steps / wall:.4g} "
-      f"master_cpu_per_wall={cpu / wall:.2f} top_wall_force_y={sim.getWallForce('top')[1]:.6g}", flush=True)
+      f"master_cpu_per_wall={cpu / wall:.2f} machine_busy_cores={busy_cores:.2f} "
+      f"top_wall_force_y={sim.getWallForce('top')[1]:.6g}", flush=True)
 sim.exit()

@@ -3,6 +3,9 @@
 #   bench/esys/run_esys_bench.sh [BUILD_DIR] [STEPS] [TOLERANCES...]
 # Defaults: build, 30 steps, tolerances 1e-6 (bonds between touching spheres, Z ≈ 7) and 1.1
 # (bonds up to a gap of 1.1·min r, Z ≈ 12, the ~180k bonds of issue 4).
+# Environment: ROUNDS (default 3) rounds of [every ldem binary, ESyS rotational], interleaved, then
+# one ESyS non-rotational run; LDEM_EXTRA="label=path ..." more particle_step_bench binaries to
+# run in the same rounds (e.g. an older commit, or a -DLDEM_NATIVE=ON build).
 # Needs `apt-get install -y esys-particle` (benchmark only: not in scripts/setup.sh or CI).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -11,7 +14,10 @@ steps=${2:-30}
 shift $(($# < 2 ? $# : 2))
 tolerances=("$@")
 [ ${#tolerances[@]} -gt 0 ] || tolerances=(1e-6 1.1)
+rounds=${ROUNDS:-3}
 bench="$build/bench/particle_step_bench"
+binaries=("ldem=$bench")
+for extra in ${LDEM_EXTRA:-}; do binaries+=("$extra"); done
 work=$(mktemp -d /tmp/ldem_esys_bench.XXXXXX)
 trap 'rm -rf "$work"' EXIT
 # Idle workers and threads yield the core instead of spinning, in both codes: on a shared 2-core
@@ -24,30 +30,44 @@ mpi() { timeout -s KILL 900 mpirun --allow-run-as-root --oversubscribe --mca mpi
           grep '^code=' || { echo "ESyS run failed: $*" >&2; return 1; }; }
 
 echo "# esys-particle $(dpkg-query -W -f '${Version}' esys-particle), $(mpirun --version | head -1)," \
-     "$(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), $(date -u +%FT%TZ)"
+     "$(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg), $(date -u +%FT%TZ), $rounds rounds"
 for tol in "${tolerances[@]}"; do
   dir="$work/tol_$tol"
   "$bench" make "$dir" --tolerance "$tol"  # Morton-ordered particles (the same file for both)
-  # ldem, ESyS rotational, ESyS non-rotational, then ldem again (the machine is shared: the two
-  # ldem runs bracket the ESyS ones).
-  "$bench" run "$dir" --tolerance "$tol" --steps "$steps" --threads 2 | tee "$dir/runs.txt"
-  dt=$(sed -n 's/.* dt=\([^ ]*\) .*/\1/p' "$dir/runs.txt" | head -1)
-  mpi "$here/esys_step.py" "$dir/specimen.geo" "$steps" "$dt" rot | tee -a "$dir/runs.txt"
+  : > "$dir/runs.txt"
+  dt=""
+  for round in $(seq "$rounds"); do
+    for entry in "${binaries[@]}"; do
+      label=${entry%%=*}
+      "${entry#*=}" run "$dir" --tolerance "$tol" --steps "$steps" --threads 2 |
+        sed "s/^code=ldem /code=$label /" | tee -a "$dir/runs.txt"
+    done
+    [ -n "$dt" ] || dt=$(sed -n 's/.* dt=\([^ ]*\) .*/\1/p' "$dir/runs.txt" | head -1)
+    mpi "$here/esys_step.py" "$dir/specimen.geo" "$steps" "$dt" rot | tee -a "$dir/runs.txt"
+  done
   mpi "$here/esys_step.py" "$dir/specimen.geo" "$steps" "$dt" nrot | tee -a "$dir/runs.txt"
-  "$bench" run "$dir" --tolerance "$tol" --steps "$steps" --threads 2 | tee -a "$dir/runs.txt"
-  echo "# load $(cut -d' ' -f1-3 /proc/loadavg)"
+  echo "# load $(cut -d' ' -f1-3 /proc/loadavg), $(date -u +%FT%TZ)"
   /usr/bin/python3 - "$dir/runs.txt" "$tol" <<'PY'
+import statistics
 import sys
 rows = [dict(kv.split("=", 1) for kv in line.split()) for line in open(sys.argv[1])]
-best = min(float(r["step_ms"]) for r in rows if r["code"] == "ldem")
+codes = list(dict.fromkeys(r["code"] for r in rows))
+def ms(code):
+    return [float(r["step_ms"]) for r in rows if r["code"] == code]
+esys = statistics.median(ms("esys_rot")) if ms("esys_rot") else float("nan")
 print(f"\nbonding tolerance {sys.argv[2]}")
-print(f"{'code':<10} {'bonds':>8} {'step [ms]':>10} {'bond-updates/s':>15} {'step / ldem best':>17}")
-for r in rows:
-    bonds = r.get("bonds", r.get("bonds_in_file"))
-    ms = float(r["step_ms"])
-    print(f"{r['code']:<10} {bonds:>8} {ms:>10.2f} {float(r['bond_updates_per_s']):>15.4g} "
-          f"{ms / best:>17.2f}")
-print("(ESyS rows: how many times longer an ESyS step takes than the faster ldem step; the"
-      " issue's target is >= 10 for esys_rot)\n")
+print(f"{'code':<12} {'bonds':>8} {'runs':>4} {'step min':>9} {'median':>9} {'cpu/wall':>10} "
+      f"{'busy cores':>11} {'esys_rot median / median':>25}")
+for c in codes:
+    sel = [r for r in rows if r["code"] == c]
+    bonds = sel[0].get("bonds", sel[0].get("bonds_in_file"))
+    cpu = "/".join(r.get("cpu_per_wall", r.get("master_cpu_per_wall", "?")) for r in sel)
+    busy = "/".join(r.get("machine_busy_cores", "?") for r in sel)
+    med = statistics.median(ms(c))
+    print(f"{c:<12} {bonds:>8} {len(sel):>4} {min(ms(c)):>9.2f} {med:>9.2f} {cpu:>10} {busy:>11} "
+          f"{esys / med:>25.2f}")
+print("(step in ms; cpu/wall: the ldem process over its wall time (2 threads asked), the ESyS"
+      " master's for ESyS; busy cores: the whole machine during the timed steps, of "
+      "os.cpu_count(); the issue's target is esys_rot / ldem >= 10)\n")
 PY
 done
