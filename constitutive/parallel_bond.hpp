@@ -91,8 +91,8 @@ inline V3 transverse(const V3& n, const V3& v) {
   return sub(v, scale(dot(n, v), n));
 }
 
-// The same operations on std::array<T, 3> for T = BondLanes (several bonds at once, one per
-// lane; see BondLanes below).  Each lane does exactly what the double version does, in the same
+// The same operations on std::array<T, 3> for T = a lane vector (several bonds at once, one per
+// lane; see LaneMath below).  Each lane does exactly what the double version does, in the same
 // order: the lanes' results are the scalar results bit for bit (IEEE +, −, ×, ÷, √ are correctly
 // rounded in either form, and the build contracts no multiply-add).  For T = double the
 // non-template overloads above are the better match and are the ones called.
@@ -129,60 +129,27 @@ inline V3T<T> transverse(const V3T<T>& n, const V3T<T>& v) {
 }
 }  // namespace parallel_bond_detail
 
-// Several bonds evaluated at once by the bond loop (solver/particle_dynamics.cpp), one per lane of
-// a GCC vector: 4 with AVX (an -DLDEM_NATIVE=ON build on a machine that has it), 2 otherwise (SSE2,
-// every x86-64).  Element-wise arithmetic on these is the scalar arithmetic per lane.
-#if defined(__AVX__)
-inline constexpr int kBondLanes = 4;
-#else
-inline constexpr int kBondLanes = 2;
-#endif
-using BondLanes = double __attribute__((vector_size(sizeof(double) * kBondLanes)));
-using BondLaneMask = long long __attribute__((vector_size(sizeof(double) * kBondLanes)));
-
-// The lanes {f(0), f(1), …}.
-template <class F>
-[[gnu::always_inline]] inline BondLanes make_lanes(F f) {
-  if constexpr (kBondLanes == 4) {
-    return BondLanes{f(0), f(1), f(2), f(3)};
-  } else {
-    return BondLanes{f(0), f(1)};
+// |x|, √x and the 0/1 axis choice of normal_to, per element type T of the templates below: double
+// here; the bond loop specialises LaneMath for its lane vectors (several bonds at once, one per
+// lane: solver/particle_dynamics.cpp) with the same bits per lane.
+template <class T>
+struct LaneMath;
+template <>
+struct LaneMath<double> {
+  static double abs(double x) { return std::abs(x); }
+  static double sqrt(double x) { return std::sqrt(x); }
+  // e = the axis of the smallest of |n_x|, |n_y|, |n_z| (the first of equals) as 0/1 components.
+  static std::array<double, 3> smallest_axis(double ax, double ay, double az) {
+    const bool along_x = (ax <= ay) & (ax <= az);
+    const bool along_y = !along_x & (ay <= az);
+    const bool along_z = !along_x & !along_y;
+    return {static_cast<double>(along_x), static_cast<double>(along_y),
+            static_cast<double>(along_z)};
   }
-}
-
-// |x|, √x and the 0/1 axis choice of normal_to, for double and for BondLanes (same bits per
-// lane: |x| clears the sign bit as fabs does; √ per lane).
-inline double abs_of(double x) {
-  return std::abs(x);
-}
-inline double sqrt_of(double x) {
-  return std::sqrt(x);
-}
-inline BondLanes abs_of(BondLanes x) {
-  return reinterpret_cast<BondLanes>(reinterpret_cast<BondLaneMask>(x) &
-                                     static_cast<long long>(0x7fffffffffffffffULL));
-}
-inline BondLanes sqrt_of(BondLanes x) {
-  return make_lanes([&](int l) { return std::sqrt(x[l]); });
-}
-// e = the axis of the smallest of |n_x|, |n_y|, |n_z| (the first of equals) as 0/1 components.
-inline std::array<double, 3> smallest_axis(double ax, double ay, double az) {
-  const bool along_x = (ax <= ay) & (ax <= az);
-  const bool along_y = !along_x & (ay <= az);
-  const bool along_z = !along_x & !along_y;
-  return {static_cast<double>(along_x), static_cast<double>(along_y), static_cast<double>(along_z)};
-}
-inline std::array<BondLanes, 3> smallest_axis(BondLanes ax, BondLanes ay, BondLanes az) {
-  const BondLaneMask along_x = (ax <= ay) & (ax <= az);  // lanes: −1 (true) or 0
-  const BondLaneMask along_y = ~along_x & (ay <= az);
-  const BondLaneMask along_z = ~along_x & ~along_y;
-  const BondLaneMask one = reinterpret_cast<BondLaneMask>(BondLanes{} + 1.0);
-  return {reinterpret_cast<BondLanes>(along_x & one), reinterpret_cast<BondLanes>(along_y & one),
-          reinterpret_cast<BondLanes>(along_z & one)};
-}
+};
 
 // Deformation in the bond frame (e_1 = n, e_2 = t1, e_3 = t2; see bond_kinematics); T = double,
-// or BondLanes for several bonds.
+// or a lane vector for several bonds.
 template <class T>
 struct BondDeformationT {
   T normal_elongation{};       // u_n = ℓ − L [m]
@@ -350,7 +317,7 @@ struct BondPose {
   std::array<double, 9> rotation_j{1, 0, 0, 0, 1, 0, 0, 0, 1};
 };
 
-// Everything the back-mapping needs, and the deformation (T = double, or BondLanes).
+// Everything the back-mapping needs, and the deformation (T = double, or a lane vector).
 template <class T>
 struct BondKinematicsT {
   BondDeformationT<T> deformation;
@@ -369,9 +336,10 @@ using BondKinematics = BondKinematicsT<double>;
 template <class T>
 [[gnu::always_inline]] inline std::array<T, 3> normal_to_lanes(const std::array<T, 3>& n) {
   using namespace parallel_bond_detail;
-  const std::array<T, 3> e = smallest_axis(abs_of(n[0]), abs_of(n[1]), abs_of(n[2]));
+  using M = LaneMath<T>;
+  const std::array<T, 3> e = M::smallest_axis(M::abs(n[0]), M::abs(n[1]), M::abs(n[2]));
   const std::array<T, 3> p = cross(n, e);
-  return scale(1.0 / sqrt_of(dot(p, p)), p);
+  return scale(1.0 / M::sqrt(dot(p, p)), p);
 }
 inline std::array<double, 3> normal_to(const std::array<double, 3>& n) {
   return normal_to_lanes<double>(n);
@@ -382,7 +350,7 @@ inline std::array<double, 3> normal_to(const std::array<double, 3>& n) {
 // row-major 3×3 blocks at rotation_i[0..8], rotation_j[0..8].  Always inlined: called once per
 // bond per step, and a call returning this struct through memory cost a third of the particle
 // step (bench/esys/README.md).  The same operations in the same order as ever: bit-identical.
-// bond_kinematics_lanes is the same for T = BondLanes, several bonds at once.
+// bond_kinematics_lanes is the same for T = a lane vector, several bonds at once.
 template <class T>
 [[gnu::always_inline]] inline BondKinematicsT<T> bond_kinematics_lanes(
     const std::array<T, 3>& separation, const std::array<T, 3>& reference_direction,
@@ -391,7 +359,7 @@ template <class T>
   using namespace parallel_bond_detail;
   using V = std::array<T, 3>;
   BondKinematicsT<T> k;
-  k.length = sqrt_of(dot(separation, separation));
+  k.length = LaneMath<T>::sqrt(dot(separation, separation));
   const V n = scale(1.0 / k.length, separation);
   k.axis = n;
   k.t1 = normal_to_lanes(n);
@@ -435,7 +403,7 @@ struct BondLoadsT {
   std::array<T, 3> force_i{}, force_j{}, moment_i{}, moment_j{};  // [N], [N·m]
 };
 using BondLoads = BondLoadsT<double>;
-// The generalised forces of BondResponse for T = double or BondLanes.
+// The generalised forces of BondResponse for T = double or a lane vector.
 template <class T>
 struct BondActionT {
   T normal_force{};

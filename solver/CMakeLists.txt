@@ -6,4 +6,7 @@ target_link_libraries(ldem_solver PUBLIC ldem_network ldem_constitutive Eigen3::
 # The particle step calls std::sqrt per bond and per contact: without errno, each one is a bare
 # square-root instruction (2 or 4 at once in the bond loop's lanes) instead of one behind a
 # domain check.  The square root is correctly rounded either way: the same results.
-set_source_files_properties(particle_dynamics.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# -Wno-psabi: the bond loop passes 32-byte lane vectors between inline functions of this file
+# only, compiled for AVX (bond_slab_avx); no such value crosses a call to another file.
+set_source_files_properties(particle_dynamics.cpp PROPERTIES COMPILE_OPTIONS
+                            "-fno-math-errno;-Wno-psabi")

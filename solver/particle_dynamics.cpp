@@ -38,6 +38,300 @@ std::uint64_t pair_key(std::uint32_t i, std::uint32_t j) {
   return (static_cast<std::uint64_t>(i) << 32) | j;
 }
 
+// The bond loop's lane vectors: 2 bonds at once (SSE2) or 4 (AVX, run-time dispatch below).
+// Element-wise arithmetic on them is the scalar arithmetic per lane.
+using Lanes2 = double __attribute__((vector_size(16)));
+using Mask2 = long long __attribute__((vector_size(16)));
+using Lanes4 = double __attribute__((vector_size(32)));
+using Mask4 = long long __attribute__((vector_size(32)));
+template <class L>
+struct LaneTraits;
+template <>
+struct LaneTraits<Lanes2> {
+  static constexpr int count = 2;
+  using Mask = Mask2;
+};
+template <>
+struct LaneTraits<Lanes4> {
+  static constexpr int count = 4;
+  using Mask = Mask4;
+};
+// The lanes {f(0), f(1), …}.
+template <class L, class F>
+[[gnu::always_inline]] inline L make_lanes(F f) {
+  if constexpr (LaneTraits<L>::count == 4) {
+    return L{f(0), f(1), f(2), f(3)};
+  } else {
+    return L{f(0), f(1)};
+  }
+}
+// LaneMath (parallel_bond.hpp) per lane: |x| clears the sign bit as fabs does, √ per lane, the
+// axis choice as lane masks (−1 / 0) turned into 1.0 / +0.0.
+template <class L>
+struct VectorLaneMath {
+  using Mask = typename LaneTraits<L>::Mask;
+  [[gnu::always_inline]] static L abs(L x) {
+    return reinterpret_cast<L>(reinterpret_cast<Mask>(x) &
+                               static_cast<long long>(0x7fffffffffffffffULL));
+  }
+  [[gnu::always_inline]] static L sqrt(L x) {
+    return make_lanes<L>([&](int l) { return std::sqrt(x[l]); });
+  }
+  [[gnu::always_inline]] static std::array<L, 3> smallest_axis(L ax, L ay, L az) {
+    const Mask along_x = (ax <= ay) & (ax <= az);
+    const Mask along_y = ~along_x & (ay <= az);
+    const Mask along_z = ~along_x & ~along_y;
+    const Mask one = reinterpret_cast<Mask>(L{} + 1.0);
+    return {reinterpret_cast<L>(along_x & one), reinterpret_cast<L>(along_y & one),
+            reinterpret_cast<L>(along_z & one)};
+  }
+};
+
+// Sums of one slab of the bond loop.
+struct SlabSums {
+  double stored = 0.0, dissipated = 0.0, work = 0.0;
+  double shear = 0.0, bending = 0.0, twist = 0.0, modes = 0.0;
+  std::size_t breaks = 0;
+};
+
+}  // namespace
+
+template <>
+struct LaneMath<Lanes2> : VectorLaneMath<Lanes2> {};
+template <>
+struct LaneMath<Lanes4> : VectorLaneMath<Lanes4> {};
+
+namespace {
+
+struct BondLoop {
+  static constexpr std::size_t kFrame = ParticleRun::kFrameStride;
+  static constexpr std::size_t kLoad = ParticleRun::kBondLoadStride;
+  static constexpr std::size_t kPrefetchAhead = 8;  // bonds; 8 and 16 measured alike, 4 slower
+  const std::uint32_t *na, *nb;
+  const double *l0, *inv_l0, *ea, *ep, *er;
+  double kink_r, kink_psi;
+  const double *ks, *kb, *kt, *area, *polar, *rb;
+  bool shear_limit;
+  double cohesion, tan_phi;
+  const double* bond_cohesion;
+  double* break_time;
+  double now;
+  double *emax, *f_prev, *l_prev, *bond_diss;
+  double *frame, *bond_load;
+  const double *n0x, *n0y, *n0z, *p0x, *p0y, *p0z;
+  const std::size_t* begin;
+  bool stress_on;
+  double* stress;
+
+  // The bonds of slab s, in stored order (see bond_forces).
+  template <bool kEnergy, bool kCommit, class L>
+  [[gnu::always_inline]] SlabSums run_slab(std::size_t s) const {
+    SlabSums sums;
+    double& stored = sums.stored;
+    double& dissipated = sums.dissipated;
+    double& work = sums.work;
+    double& e_shear = sums.shear;
+    double& e_bending = sums.bending;
+    double& e_twist = sums.twist;
+    double& modes = sums.modes;
+    std::size_t& breaks = sums.breaks;
+    // The law of bond b at its current length and deformation: advances and (on commit)
+    // stores its state, books its sums, and returns its generalised forces in r; false when
+    // it carries nothing (broken).  Called per bond in stored order, by the lane groups and
+    // by the scalar tail alike.
+    const auto respond = [&](std::size_t b, double length, const BondDeformation& q,
+                             BondResponse& r) __attribute__((always_inline)) {
+      const double strain = length * inv_l0[b] - 1.0;
+      const RochaBilinear law{ea[b], ep[b], er[b], kink_r, kink_psi};
+      const double history_before = emax[b];
+      double history = history_before;
+      double force = law.force(strain, history);
+      double diss = bond_diss[b];
+      if (history < er[b]) {
+        // Beam modes, softened with the bar's secant integrity (parallel_bond.hpp).
+        const double d = law.integrity(history);
+        const double ws = 0.5 * ks[b] * (q.shear[0] * q.shear[0] + q.shear[1] * q.shear[1]);
+        const double wb = 0.5 * kb[b] * (q.bending[0] * q.bending[0] + q.bending[1] * q.bending[1]);
+        const double wt = 0.5 * kt[b] * q.twist * q.twist;
+        diss += (law.integrity(history_before) - d) * (ws + wb + wt);
+        for (int e = 0; e < 2; ++e) {
+          r.shear_force[e] = d * ks[b] * q.shear[e];
+          r.bending_moment[e] = d * kb[b] * q.bending[e];
+        }
+        r.twist_moment = d * kt[b] * q.twist;
+        r.energy_shear = d * ws;
+        r.energy_bending = d * wb;
+        r.energy_twist = d * wt;
+        if (shear_limit) {
+          const double tau = std::hypot(r.shear_force[0], r.shear_force[1]) / area[b] +
+                             (polar[b] > 0.0 ? std::abs(r.twist_moment) * rb[b] / polar[b] : 0.0);
+          const double c_b = bond_cohesion ? bond_cohesion[b] : cohesion;
+          if (tau > c_b - force / area[b] * tan_phi) {
+            // A brittle shear break: the modes' energy is released at once; the normal
+            // part is marked broken (its stored energy goes to the work-based fracture).
+            diss += r.energy_shear + r.energy_bending + r.energy_twist;
+            history = er[b];
+            r = BondResponse{};
+          }
+        }
+      }
+      if (history >= er[b]) force = 0.0;  // a broken bond carries nothing
+      r.normal_force = force;
+      work += 0.5 * (f_prev[b] + force) * (length - l_prev[b]);
+      if constexpr (kCommit) {
+        if (history >= er[b] && history_before < er[b]) {
+          break_time[b] = now;
+          ++breaks;
+        }
+        emax[b] = history;
+        f_prev[b] = force;
+        l_prev[b] = length;
+        bond_diss[b] = diss;
+      }
+      if constexpr (kEnergy) {
+        if (history < er[b]) stored += law.stored_energy(strain, history, l0[b]);
+        dissipated += law.dissipated_energy(history, l0[b]);
+        e_shear += r.energy_shear;
+        e_bending += r.energy_bending;
+        e_twist += r.energy_twist;
+        modes += diss;
+      }
+      return !(force == 0.0 && history >= er[b]);
+    };
+    // Bond b's loads added to its two particles (and the virial), in stored order.
+    const auto scatter = [&](std::size_t b, const BondLoads& loads, const V3& separation)
+        __attribute__((always_inline)) {
+      const std::uint32_t a = na[b], c = nb[b];
+      double* load_a = bond_load + kLoad * a;
+      double* load_c = bond_load + kLoad * c;
+      for (int e = 0; e < 3; ++e) {
+        load_a[e] += loads.force_i[e];
+        load_c[e] += loads.force_j[e];
+        load_a[3 + e] += loads.moment_i[e];
+        load_c[3 + e] += loads.moment_j[e];
+      }
+      if (stress_on) {
+        // The bond acts at the midpoint of the centres: r = ±(x_c − x_a)/2.
+        const V3 half = scale(0.5, separation);
+        add_virial(stress + kStressComponents * a, half, loads.force_i);
+        add_virial(stress + kStressComponents * c, scale(-1.0, half), loads.force_j);
+      }
+    };
+    const std::size_t first = begin[s], end = begin[s + 1];
+    // The partner c is scattered in memory (within a Morton neighbourhood): fetch its
+    // blocks a few bonds ahead, so their cache misses overlap the arithmetic of this bond.
+    const auto prefetch = [&](std::size_t b) __attribute__((always_inline)) {
+      if (b < end) {
+        const std::uint32_t c_ahead = nb[b];
+        __builtin_prefetch(frame + kFrame * c_ahead);
+        __builtin_prefetch(frame + kFrame * c_ahead + 8);
+        __builtin_prefetch(bond_load + kLoad * c_ahead, 1);
+      }
+    };
+    // Groups of kL consecutive bonds: the kinematics and the back-mapping to loads
+    // (most of the arithmetic) one bond per lane, the law and the scatter per bond in stored
+    // order.  The laws of a group do not read what its scatters write, so each bond sees
+    // and produces exactly what the one-bond-at-a-time loop did: the same bits.
+    constexpr std::size_t kLanes = LaneTraits<L>::count;
+    std::size_t b = first;
+    for (; b + kLanes <= end; b += kLanes) {
+      for (std::size_t l = 0; l < kLanes; ++l) prefetch(b + l + kPrefetchAhead);
+      const double* frame_a[kLanes];
+      const double* frame_c[kLanes];
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        frame_a[l] = frame + kFrame * na[b + l];
+        frame_c[l] = frame + kFrame * nb[b + l];
+      }
+      std::array<L, 3> separation;
+      std::array<L, 9> rot_a, rot_c;
+      for (int e = 0; e < 3; ++e) {
+        separation[e] = make_lanes<L>([&](int l) { return frame_c[l][9 + e] - frame_a[l][9 + e]; });
+      }
+      for (int e = 0; e < 9; ++e) {
+        rot_a[e] = make_lanes<L>([&](int l) { return frame_a[l][e]; });
+        rot_c[e] = make_lanes<L>([&](int l) { return frame_c[l][e]; });
+      }
+      const auto bond_lanes = [&](const double* column) {
+        return make_lanes<L>([&](int l) { return column[b + l]; });
+      };
+      const std::array<L, 3> n0 = {bond_lanes(n0x), bond_lanes(n0y), bond_lanes(n0z)};
+      const std::array<L, 3> p0 = {bond_lanes(p0x), bond_lanes(p0y), bond_lanes(p0z)};
+      const L rest = bond_lanes(l0);
+      const BondKinematicsT<L> k =
+          bond_kinematics_lanes<L>(separation, n0, p0, rot_a.data(), rot_c.data(), rest);
+      BondResponse r[kLanes];
+      bool carries[kLanes];
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        const BondDeformationT<L>& qv = k.deformation;
+        BondDeformation q;
+        q.normal_elongation = qv.normal_elongation[l];
+        q.shear = {qv.shear[0][l], qv.shear[1][l]};
+        q.bending = {qv.bending[0][l], qv.bending[1][l]};
+        q.twist = qv.twist[l];
+        carries[l] = respond(b + l, k.length[l], q, r[l]);
+      }
+      BondActionT<L> action;
+      action.normal_force = make_lanes<L>([&](int l) { return r[l].normal_force; });
+      for (int e = 0; e < 2; ++e) {
+        action.shear_force[e] = make_lanes<L>([&](int l) { return r[l].shear_force[e]; });
+        action.bending_moment[e] = make_lanes<L>([&](int l) { return r[l].bending_moment[e]; });
+      }
+      action.twist_moment = make_lanes<L>([&](int l) { return r[l].twist_moment; });
+      const BondLoadsT<L> lv = bond_loads_lanes<L>(k, action, rest);
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        if (!carries[l]) continue;
+        BondLoads loads;
+        for (int e = 0; e < 3; ++e) {
+          loads.force_i[e] = lv.force_i[e][l];
+          loads.force_j[e] = lv.force_j[e][l];
+          loads.moment_i[e] = lv.moment_i[e][l];
+          loads.moment_j[e] = lv.moment_j[e][l];
+        }
+        scatter(b + l, loads, {separation[0][l], separation[1][l], separation[2][l]});
+      }
+    }
+    // The slab's last bonds, one at a time (the same operations as one lane).
+    for (; b < end; ++b) {
+      prefetch(b + kPrefetchAhead);
+      const double* frame_a = frame + kFrame * na[b];
+      const double* frame_c = frame + kFrame * nb[b];
+      const V3 separation = {frame_c[9] - frame_a[9], frame_c[10] - frame_a[10],
+                             frame_c[11] - frame_a[11]};
+      const BondKinematics k = bond_kinematics(separation, {n0x[b], n0y[b], n0z[b]},
+                                               {p0x[b], p0y[b], p0z[b]}, frame_a, frame_c, l0[b]);
+      BondResponse r;
+      if (!respond(b, k.length, k.deformation, r)) continue;
+      scatter(b, bond_loads(k, r, l0[b]), separation);
+    }
+    return sums;
+  }
+};
+
+// One slab with 2 lanes (SSE2, every x86-64) or with 4 (AVX: this function alone is compiled for
+// it, and called only when the CPU has it).  The same bits either way (LaneMath above).
+template <bool kEnergy, bool kCommit>
+SlabSums bond_slab_sse2(const BondLoop& loop, std::size_t s) {
+  return loop.run_slab<kEnergy, kCommit, Lanes2>(s);
+}
+#if defined(__x86_64__) || defined(__i386__)
+template <bool kEnergy, bool kCommit>
+__attribute__((target("avx"))) SlabSums bond_slab_avx(const BondLoop& loop, std::size_t s) {
+  return loop.run_slab<kEnergy, kCommit, Lanes4>(s);
+}
+bool use_avx_lanes() {
+  static const bool avx = __builtin_cpu_supports("avx");
+  return avx;
+}
+#else
+template <bool kEnergy, bool kCommit>
+SlabSums bond_slab_avx(const BondLoop& loop, std::size_t s) {
+  return loop.run_slab<kEnergy, kCommit, Lanes2>(s);
+}
+bool use_avx_lanes() {
+  return false;
+}
+#endif
+
 }  // namespace
 
 double particle_omega_bound(const std::vector<std::uint32_t>& node_a,
@@ -409,7 +703,6 @@ void Simulation::bond_forces() {
   const double* qy = state_.qy.data();
   const double* qz = state_.qz.data();
   constexpr std::size_t kFrame = ParticleRun::kFrameStride, kLoad = ParticleRun::kBondLoadStride;
-  constexpr std::size_t kPrefetchAhead = 8;  // bonds; 8 and 16 measured alike, 4 slower
   double* frame = p.frame.data();
   double* bond_load = p.bond_load.data();
   double* fx = fx_.data();
@@ -430,6 +723,14 @@ void Simulation::bond_forces() {
   // Virial stress (particle_stress.hpp), only when asked for: Σ sym(r ⊗ f) per particle.
   const bool stress_on = p.stress_on;
   double* stress = p.stress.data();
+  const BondLoop loop{na,          nb,        l0,      inv_l0,        ea,
+                      ep,          er,        kink_r,  kink_psi,      ks,
+                      kb,          kt,        area,    polar,         rb,
+                      shear_limit, cohesion,  tan_phi, bond_cohesion, break_time,
+                      now,         emax,      f_prev,  l_prev,        bond_diss,
+                      frame,       bond_load, n0x,     n0y,           n0z,
+                      p0x,         p0y,       p0z,     begin,         stress_on,
+                      stress};
 
 #pragma omp parallel num_threads(threads_)
   {
@@ -448,181 +749,10 @@ void Simulation::bond_forces() {
     for (std::size_t colour = 0; colour < 2; ++colour) {
 #pragma omp for schedule(dynamic, 1)
       for (std::size_t s = colour; s < slabs; s += 2) {
-        double stored = 0.0, dissipated = 0.0, work = 0.0;
-        double e_shear = 0.0, e_bending = 0.0, e_twist = 0.0, modes = 0.0;
-        std::size_t breaks = 0;
-        // The law of bond b at its current length and deformation: advances and (on commit)
-        // stores its state, books its sums, and returns its generalised forces in r; false when
-        // it carries nothing (broken).  Called per bond in stored order, by the lane groups and
-        // by the scalar tail alike.
-        const auto respond = [&](std::size_t b, double length, const BondDeformation& q,
-                                 BondResponse& r) __attribute__((always_inline)) {
-          const double strain = length * inv_l0[b] - 1.0;
-          const RochaBilinear law{ea[b], ep[b], er[b], kink_r, kink_psi};
-          const double history_before = emax[b];
-          double history = history_before;
-          double force = law.force(strain, history);
-          double diss = bond_diss[b];
-          if (history < er[b]) {
-            // Beam modes, softened with the bar's secant integrity (parallel_bond.hpp).
-            const double d = law.integrity(history);
-            const double ws = 0.5 * ks[b] * (q.shear[0] * q.shear[0] + q.shear[1] * q.shear[1]);
-            const double wb =
-                0.5 * kb[b] * (q.bending[0] * q.bending[0] + q.bending[1] * q.bending[1]);
-            const double wt = 0.5 * kt[b] * q.twist * q.twist;
-            diss += (law.integrity(history_before) - d) * (ws + wb + wt);
-            for (int e = 0; e < 2; ++e) {
-              r.shear_force[e] = d * ks[b] * q.shear[e];
-              r.bending_moment[e] = d * kb[b] * q.bending[e];
-            }
-            r.twist_moment = d * kt[b] * q.twist;
-            r.energy_shear = d * ws;
-            r.energy_bending = d * wb;
-            r.energy_twist = d * wt;
-            if (shear_limit) {
-              const double tau =
-                  std::hypot(r.shear_force[0], r.shear_force[1]) / area[b] +
-                  (polar[b] > 0.0 ? std::abs(r.twist_moment) * rb[b] / polar[b] : 0.0);
-              const double c_b = bond_cohesion ? bond_cohesion[b] : cohesion;
-              if (tau > c_b - force / area[b] * tan_phi) {
-                // A brittle shear break: the modes' energy is released at once; the normal
-                // part is marked broken (its stored energy goes to the work-based fracture).
-                diss += r.energy_shear + r.energy_bending + r.energy_twist;
-                history = er[b];
-                r = BondResponse{};
-              }
-            }
-          }
-          if (history >= er[b]) force = 0.0;  // a broken bond carries nothing
-          r.normal_force = force;
-          work += 0.5 * (f_prev[b] + force) * (length - l_prev[b]);
-          if constexpr (kCommit) {
-            if (history >= er[b] && history_before < er[b]) {
-              break_time[b] = now;
-              ++breaks;
-            }
-            emax[b] = history;
-            f_prev[b] = force;
-            l_prev[b] = length;
-            bond_diss[b] = diss;
-          }
-          if constexpr (kEnergy) {
-            if (history < er[b]) stored += law.stored_energy(strain, history, l0[b]);
-            dissipated += law.dissipated_energy(history, l0[b]);
-            e_shear += r.energy_shear;
-            e_bending += r.energy_bending;
-            e_twist += r.energy_twist;
-            modes += diss;
-          }
-          return !(force == 0.0 && history >= er[b]);
-        };
-        // Bond b's loads added to its two particles (and the virial), in stored order.
-        const auto scatter = [&](std::size_t b, const BondLoads& loads, const V3& separation)
-            __attribute__((always_inline)) {
-          const std::uint32_t a = na[b], c = nb[b];
-          double* load_a = bond_load + kLoad * a;
-          double* load_c = bond_load + kLoad * c;
-          for (int e = 0; e < 3; ++e) {
-            load_a[e] += loads.force_i[e];
-            load_c[e] += loads.force_j[e];
-            load_a[3 + e] += loads.moment_i[e];
-            load_c[3 + e] += loads.moment_j[e];
-          }
-          if (stress_on) {
-            // The bond acts at the midpoint of the centres: r = ±(x_c − x_a)/2.
-            const V3 half = scale(0.5, separation);
-            add_virial(stress + kStressComponents * a, half, loads.force_i);
-            add_virial(stress + kStressComponents * c, scale(-1.0, half), loads.force_j);
-          }
-        };
-        const std::size_t first = begin[s], end = begin[s + 1];
-        // The partner c is scattered in memory (within a Morton neighbourhood): fetch its
-        // blocks a few bonds ahead, so their cache misses overlap the arithmetic of this bond.
-        const auto prefetch = [&](std::size_t b) __attribute__((always_inline)) {
-          if (b < end) {
-            const std::uint32_t c_ahead = nb[b];
-            __builtin_prefetch(frame + kFrame * c_ahead);
-            __builtin_prefetch(frame + kFrame * c_ahead + 8);
-            __builtin_prefetch(bond_load + kLoad * c_ahead, 1);
-          }
-        };
-        // Groups of kBondLanes consecutive bonds: the kinematics and the back-mapping to loads
-        // (most of the arithmetic) one bond per lane, the law and the scatter per bond in stored
-        // order.  The laws of a group do not read what its scatters write, so each bond sees
-        // and produces exactly what the one-bond-at-a-time loop did: the same bits.
-        constexpr std::size_t kLanes = kBondLanes;
-        std::size_t b = first;
-        for (; b + kLanes <= end; b += kLanes) {
-          for (std::size_t l = 0; l < kLanes; ++l) prefetch(b + l + kPrefetchAhead);
-          const double* frame_a[kLanes];
-          const double* frame_c[kLanes];
-          for (std::size_t l = 0; l < kLanes; ++l) {
-            frame_a[l] = frame + kFrame * na[b + l];
-            frame_c[l] = frame + kFrame * nb[b + l];
-          }
-          std::array<BondLanes, 3> separation;
-          std::array<BondLanes, 9> rot_a, rot_c;
-          for (int e = 0; e < 3; ++e) {
-            separation[e] =
-                make_lanes([&](int l) { return frame_c[l][9 + e] - frame_a[l][9 + e]; });
-          }
-          for (int e = 0; e < 9; ++e) {
-            rot_a[e] = make_lanes([&](int l) { return frame_a[l][e]; });
-            rot_c[e] = make_lanes([&](int l) { return frame_c[l][e]; });
-          }
-          const auto bond_lanes = [&](const double* column) {
-            return make_lanes([&](int l) { return column[b + l]; });
-          };
-          const std::array<BondLanes, 3> n0 = {bond_lanes(n0x), bond_lanes(n0y), bond_lanes(n0z)};
-          const std::array<BondLanes, 3> p0 = {bond_lanes(p0x), bond_lanes(p0y), bond_lanes(p0z)};
-          const BondLanes rest = bond_lanes(l0);
-          const BondKinematicsT<BondLanes> k = bond_kinematics_lanes<BondLanes>(
-              separation, n0, p0, rot_a.data(), rot_c.data(), rest);
-          BondResponse r[kLanes];
-          bool carries[kLanes];
-          for (std::size_t l = 0; l < kLanes; ++l) {
-            const BondDeformationT<BondLanes>& qv = k.deformation;
-            BondDeformation q;
-            q.normal_elongation = qv.normal_elongation[l];
-            q.shear = {qv.shear[0][l], qv.shear[1][l]};
-            q.bending = {qv.bending[0][l], qv.bending[1][l]};
-            q.twist = qv.twist[l];
-            carries[l] = respond(b + l, k.length[l], q, r[l]);
-          }
-          BondActionT<BondLanes> action;
-          action.normal_force = make_lanes([&](int l) { return r[l].normal_force; });
-          for (int e = 0; e < 2; ++e) {
-            action.shear_force[e] = make_lanes([&](int l) { return r[l].shear_force[e]; });
-            action.bending_moment[e] = make_lanes([&](int l) { return r[l].bending_moment[e]; });
-          }
-          action.twist_moment = make_lanes([&](int l) { return r[l].twist_moment; });
-          const BondLoadsT<BondLanes> lv = bond_loads_lanes<BondLanes>(k, action, rest);
-          for (std::size_t l = 0; l < kLanes; ++l) {
-            if (!carries[l]) continue;
-            BondLoads loads;
-            for (int e = 0; e < 3; ++e) {
-              loads.force_i[e] = lv.force_i[e][l];
-              loads.force_j[e] = lv.force_j[e][l];
-              loads.moment_i[e] = lv.moment_i[e][l];
-              loads.moment_j[e] = lv.moment_j[e][l];
-            }
-            scatter(b + l, loads, {separation[0][l], separation[1][l], separation[2][l]});
-          }
-        }
-        // The slab's last bonds, one at a time (the same operations as one lane).
-        for (; b < end; ++b) {
-          prefetch(b + kPrefetchAhead);
-          const double* frame_a = frame + kFrame * na[b];
-          const double* frame_c = frame + kFrame * nb[b];
-          const V3 separation = {frame_c[9] - frame_a[9], frame_c[10] - frame_a[10],
-                                 frame_c[11] - frame_a[11]};
-          const BondKinematics k =
-              bond_kinematics(separation, {n0x[b], n0y[b], n0z[b]}, {p0x[b], p0y[b], p0z[b]},
-                              frame_a, frame_c, l0[b]);
-          BondResponse r;
-          if (!respond(b, k.length, k.deformation, r)) continue;
-          scatter(b, bond_loads(k, r, l0[b]), separation);
-        }
+        const SlabSums sums = use_avx_lanes() ? bond_slab_avx<kEnergy, kCommit>(loop, s)
+                                              : bond_slab_sse2<kEnergy, kCommit>(loop, s);
+        const double work = sums.work;
+        const std::size_t breaks = sums.breaks;
         if constexpr (kCommit) {
           slab_work[s] += work;
           if (breaks > 0) {
@@ -631,13 +761,13 @@ void Simulation::bond_forces() {
           }
         }
         if constexpr (kEnergy) {
-          slab_stored_[s] = stored;
-          slab_dissipated_[s] = dissipated;
+          slab_stored_[s] = sums.stored;
+          slab_dissipated_[s] = sums.dissipated;
           slab_work_now_[s] = slab_work[s] + (kCommit ? 0.0 : work);
-          p.slab_shear[s] = e_shear;
-          p.slab_bending[s] = e_bending;
-          p.slab_twist[s] = e_twist;
-          p.slab_modes[s] = modes;
+          p.slab_shear[s] = sums.shear;
+          p.slab_bending[s] = sums.bending;
+          p.slab_twist[s] = sums.twist;
+          p.slab_modes[s] = sums.modes;
         }
       }
     }
