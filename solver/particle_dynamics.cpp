@@ -103,6 +103,8 @@ struct LaneMath<Lanes4> : VectorLaneMath<Lanes4> {};
 
 namespace {
 
+// What the bond loop reads and writes (the columns of Simulation::bond_forces), handed to the
+// per-slab kernel so that one copy of it can be compiled for AVX and one for SSE2.
 struct BondLoop {
   static constexpr std::size_t kFrame = ParticleRun::kFrameStride;
   static constexpr std::size_t kLoad = ParticleRun::kBondLoadStride;
@@ -228,7 +230,7 @@ struct BondLoop {
         __builtin_prefetch(bond_load + kLoad * c_ahead, 1);
       }
     };
-    // Groups of kL consecutive bonds: the kinematics and the back-mapping to loads
+    // Groups of kLanes consecutive bonds: the kinematics and the back-mapping to loads
     // (most of the arithmetic) one bond per lane, the law and the scatter per bond in stored
     // order.  The laws of a group do not read what its scatters write, so each bond sees
     // and produces exactly what the one-bond-at-a-time loop did: the same bits.
