@@ -16,6 +16,7 @@
 #include <CLI/CLI.hpp>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -47,9 +48,24 @@ Loaded load(const std::string& path, const std::vector<std::string>& overrides) 
   return out;
 }
 
+// libgomp reads OMP_WAIT_POLICY once, when it is loaded, before main.  Left unset, its threads
+// spin at every barrier; on a machine whose cores are busy with other work a spinning thread holds
+// the core that the thread it waits for needs, and a 2-thread run becomes many times slower than a
+// 1-thread one (measured on validation/impact_breakage/silc.toml at load 3: 9.6 s spinning, 1.8 s
+// passive, 1.2 s on one thread).  So passive waits are ldem's default: with the variable unset,
+// ldem sets it and executes itself once more.  A policy the user sets (active, on a dedicated
+// machine) is kept.  The policy changes no result, only how threads wait.
+void prefer_passive_omp_waits(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
+  if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
+  execv("/proc/self/exe", argv);
+  // exec failed (no /proc): run on with the library's default policy
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  prefer_passive_omp_waits(argv);
   CLI::App app{"ldem: lattice discrete element method for dynamic fracture"};
   app.require_subcommand(1);
 
