@@ -44,24 +44,35 @@ sys.path.insert(0, HERE)
 import ucs_analysis  # noqa: E402  (E and UCS of a ucs.toml run)
 
 
-def scale_radius(text, scale):
-    """The packing range [R_min, R_max] of a case text times scale (the one `radius = [a, b]`)."""
+def scale_radius(text, scale, scale_kt=False):
+    """The packing range [R_min, R_max] of a case text times scale (the one `radius = [a, b]`);
+    with scale_kt also the contacts' tangential stiffness k_t [N/m] (a spring stiffness of a
+    geometrically similar packing scales with R, so k_t -> S*k_t keeps the contacts similar)."""
+    if scale == 1.0:
+        return text  # the case file as it is (the sweeps of README.md)
     pat = re.compile(r"^radius = \[([0-9.eE+-]+), ([0-9.eE+-]+)\]$", re.M)
     found = pat.findall(text)
     if len(found) != 1:
         raise ValueError(f"expected one 'radius = [R_min, R_max]' line, found {len(found)}")
     r0, r1 = (float(v) * scale for v in found[0])
-    return pat.sub(f"radius = [{r0:.6g}, {r1:.6g}]", text)
+    text = pat.sub(f"radius = [{r0:.6g}, {r1:.6g}]", text)
+    if scale_kt:
+        kt = re.compile(r"^tangential_stiffness = ([0-9.eE+-]+)$", re.M)
+        if len(kt.findall(text)) != 1:
+            raise ValueError("expected one 'tangential_stiffness = k_t' line")
+        text = kt.sub(lambda m: f"tangential_stiffness = {float(m.group(1)) * scale:.6g}", text)
+    return text
 
 
-def ucs_text(seed, scale=1.0):
+def ucs_text(seed, scale=1.0, scale_kt=False):
     base = open(os.path.join(HERE, "ucs.toml")).read()
     base = base.replace("seed = 1\n", f"seed = {seed}\n", 1)
-    return scale_radius(base, scale)
+    return scale_radius(base, scale, scale_kt)
 
 
-def case_text(diameter, seed, cracks=0, grade=None, quick=False, interface=None, scale=1.0):
-    base = scale_radius(open(os.path.join(HERE, "silc.toml")).read(), scale)
+def case_text(diameter, seed, cracks=0, grade=None, quick=False, interface=None, scale=1.0,
+              scale_kt=False):
+    base = scale_radius(open(os.path.join(HERE, "silc.toml")).read(), scale, scale_kt)
     length = 2.0 * diameter
     base = base.replace("radius = 5.1e-3, height = 20.4e-3",
                         f"radius = {diameter / 2:.6g}, height = {length:.6g}")
@@ -159,7 +170,8 @@ def print_resolution(results, scales):
         nf = mean_sd([len(r["fragments"]) for r in m])
         big = mean_sd([r["fragments"][0] if r["fragments"] else 1.0 for r in m])
         peaks[v] = pk[0]
-        print(f"  {v:g} | {10.2e-3 / (2 * 1.2e-3 * v):.2f} | {np.mean([r['particles'] for r in m]):.0f}"
+        print(f"  {v:g} | {10.2e-3 / (2 * 1.2e-3 * v):.2f}"
+              f" | {np.mean([r['particles'] for r in m]):.0f}"
               f" | {e[0] / 1e9:.3f} / {e[1] / 1e9:.3f} | {ucs[0] / 1e6:.2f} / {ucs[1] / 1e6:.2f}"
               f" | {100 * max(r['error'] for r in u):.3f} | {np.mean([r['wall'] for r in u]):.0f}"
               f" | {pk[0]:.0f} / {pk[1]:.0f} | {br[0]:.0f} / {br[1]:.0f} ({share:.3f})"
@@ -189,6 +201,8 @@ def main():
                     help="pack with R -> S*R (silc.toml: 0.3-1.2 mm) in every study")
     ap.add_argument("--radius-scales", default="1,0.75,0.5",
                     help="the levels S of the resolution study")
+    ap.add_argument("--scale-tangential-stiffness", action="store_true",
+                    help="with the radius scale, also k_t -> S*k_t (default: k_t as in the case)")
     a = ap.parse_args()
     studies = a.studies.split(",")
     d0 = 5.1e-3 if a.quick else 10.2e-3
@@ -201,21 +215,25 @@ def main():
     lv_s = [float(v) for v in a.radius_scales.split(",")]
     if not a.radius_scale > 0.0 or not all(v > 0.0 for v in lv_s):
         ap.error("radius scales must be > 0")
-    sc = a.radius_scale
+    sc, kt = a.radius_scale, a.scale_tangential_stiffness
     jobs = []
     for s in range(1, seeds + 1):
         if "diameter" in studies:
-            jobs += [("diameter", d, s, case_text(d, s, quick=a.quick, scale=sc)) for d in lv_d]
+            jobs += [("diameter", d, s, case_text(d, s, quick=a.quick, scale=sc, scale_kt=kt))
+                     for d in lv_d]
         if "cracks" in studies:
-            jobs += [("cracks", n, s, case_text(d0, s, cracks=n, quick=a.quick, scale=sc))
+            jobs += [("cracks", n, s, case_text(d0, s, cracks=n, quick=a.quick, scale=sc,
+                                                    scale_kt=kt))
                      for n in lv_c]
         if "grade" in studies:
             jobs += [("grade", g, s, case_text(d0, s, grade=g, quick=a.quick,
-                                                interface=a.interface_factor, scale=sc))
+                                                interface=a.interface_factor, scale=sc,
+                                                scale_kt=kt))
                      for g in lv_g]
         if "resolution" in studies:
-            jobs += [("resolution", v, s, case_text(d0, s, quick=a.quick, scale=v)) for v in lv_s]
-            jobs += [("ucs", v, s, ucs_text(s, v)) for v in lv_s]
+            jobs += [("resolution", v, s, case_text(d0, s, quick=a.quick, scale=v, scale_kt=kt))
+                     for v in lv_s]
+            jobs += [("ucs", v, s, ucs_text(s, v, kt)) for v in lv_s]
     # The finest packings first (they take longest), so that the workers finish together.
     jobs.sort(key=lambda j: (j[1], j[0] != "ucs") if j[0] in ("resolution", "ucs") else (1e9,))
     t0 = time.time()
