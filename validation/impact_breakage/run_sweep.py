@@ -108,6 +108,7 @@ def run_ucs(ldem, out, tag, text):
     young, ucs, eps = ucs_analysis.analyse(os.path.join(d, "run"))
     s = json.load(open(os.path.join(d, "run", "summary.json")))
     return {"tag": tag, "young": young, "ucs": ucs, "strain_peak": eps,
+            "young_layer": ucs_analysis.layer_modulus(os.path.join(d, "run")),
             "particles": s["particles"]["count"], "bonds": s["particles"]["bonds"],
             "broken": s["broken_bars"], "steps": s["steps"], "wall": time.time() - t0,
             "error": s["energy"]["max_relative_balance_error"]}
@@ -151,10 +152,14 @@ def mean_sd(values):
     return x.mean(), (x.std(ddof=1) if len(x) > 1 else 0.0)
 
 
-def print_resolution(results, scales):
+def print_resolution(results, scales, out):
     """The particle-size convergence table: per radius scale S, the UCS check and the impact."""
+    for r in results:
+        if r["study"] == "ucs" and "young_layer" not in r:  # a results.json of an older version
+            r["young_layer"] = ucs_analysis.layer_modulus(os.path.join(out, r["tag"], "run"))
     print("\nresolution (R -> S*R of 0.3-1.2 mm; mean / sd over seeds):")
-    print("  S | D/(2R_max) | particles | E [GPa] | UCS [MPa] | UCS ledger [%] | UCS run [s]"
+    print("  S | D/(2R_max) | particles | E platens [GPa] | E layers [GPa] | UCS [MPa]"
+          " | UCS ledger [%] | UCS run [s]"
           " | peak force [N] | broken bonds (share) | fragments | largest fragment"
           " | impact ledger [%] | impact run [s]")
     peaks = {}
@@ -163,8 +168,8 @@ def print_resolution(results, scales):
         m = [r for r in results if r["study"] == "resolution" and r["level"] == v]
         if not u or not m:
             continue
-        e, ucs, pk = (mean_sd([r[k] for r in rs]) for k, rs in
-                      (("young", u), ("ucs", u), ("peak", m)))
+        e, el, ucs, pk = (mean_sd([r[k] for r in rs]) for k, rs in
+                          (("young", u), ("young_layer", u), ("ucs", u), ("peak", m)))
         br = mean_sd([r["broken"] for r in m])
         share = np.mean([r["broken"] / r["bonds"] for r in m])
         nf = mean_sd([len(r["fragments"]) for r in m])
@@ -172,7 +177,8 @@ def print_resolution(results, scales):
         peaks[v] = pk[0]
         print(f"  {v:g} | {10.2e-3 / (2 * 1.2e-3 * v):.2f}"
               f" | {np.mean([r['particles'] for r in m]):.0f}"
-              f" | {e[0] / 1e9:.3f} / {e[1] / 1e9:.3f} | {ucs[0] / 1e6:.2f} / {ucs[1] / 1e6:.2f}"
+              f" | {e[0] / 1e9:.3f} / {e[1] / 1e9:.3f} | {el[0] / 1e9:.3f} / {el[1] / 1e9:.3f}"
+              f" | {ucs[0] / 1e6:.2f} / {ucs[1] / 1e6:.2f}"
               f" | {100 * max(r['error'] for r in u):.3f} | {np.mean([r['wall'] for r in u]):.0f}"
               f" | {pk[0]:.0f} / {pk[1]:.0f} | {br[0]:.0f} / {br[1]:.0f} ({share:.3f})"
               f" | {nf[0]:.0f} / {nf[1]:.0f} | {big[0]:.3f} / {big[1]:.3f}"
@@ -203,6 +209,8 @@ def main():
                     help="the levels S of the resolution study")
     ap.add_argument("--scale-tangential-stiffness", action="store_true",
                     help="with the radius scale, also k_t -> S*k_t (default: k_t as in the case)")
+    ap.add_argument("--tabulate", action="store_true",
+                    help="run nothing: print the tables of the results.json in --out")
     a = ap.parse_args()
     studies = a.studies.split(",")
     d0 = 5.1e-3 if a.quick else 10.2e-3
@@ -238,6 +246,10 @@ def main():
     jobs.sort(key=lambda j: (j[1], j[0] != "ucs") if j[0] in ("resolution", "ucs") else (1e9,))
     t0 = time.time()
     results = []
+    if a.tabulate:
+        results = json.load(open(os.path.join(a.out, "results.json")))
+        results = [r for r in results if r["study"] in studies + ["ucs"]]
+        jobs = []
     with cf.ThreadPoolExecutor(max_workers=a.jobs) as ex:
         futs = {ex.submit(run_ucs if st == "ucs" else run_one, a.ldem, a.out,
                           f"{st}_{lv:g}_s{s}", txt): (st, lv, s)
@@ -255,14 +267,15 @@ def main():
             print(f"  {r['tag']}: peak {r['peak']:.0f} N at {1e6 * r['t_peak']:.0f} us, "
                   f"{r['broken']} broken, {len(r['fragments'])} fragments, "
                   f"{r['wall']:.0f} s, ledger {100 * r['error']:.3f}%", flush=True)
-    json.dump([{k: v for k, v in r.items() if k not in ("time", "force")} for r in results]
-              if "resolution" in studies else results,
-              open(os.path.join(a.out, "results.json"), "w"))
+    if not a.tabulate:
+        json.dump([{k: v for k, v in r.items() if k not in ("time", "force")} for r in results]
+                  if "resolution" in studies else results,
+                  open(os.path.join(a.out, "results.json"), "w"))
     ok = True
     print(f"\nimpact breakage ({'quick' if a.quick else 'reduced'} sweep, {len(results)} runs, "
           f"{a.jobs} jobs, {time.time() - t0:.0f} s)")
     if "resolution" in studies:
-        ok = print_resolution(results, lv_s) and ok
+        ok = print_resolution(results, lv_s, a.out) and ok
     for st in studies:
         if st == "resolution":
             continue
