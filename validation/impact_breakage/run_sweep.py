@@ -40,6 +40,7 @@ BALL_R = 25.44e-3
 CRACK_SIDE = (0.8e-3, 2.0e-3)  # seed 004 §2.3
 GRAIN_SIZE = 2.5e-3            # our choice: the seed does not state its grain size
 REF_GRADE = {0.0: 1200.0, 1.0: 100.0}  # N, seed 004 §3.2 text
+OVERRIDES = []  # ldem run --set KEY=VALUE ... for every run (--set)
 sys.path.insert(0, HERE)
 import ucs_analysis  # noqa: E402  (E and UCS of a ucs.toml run)
 
@@ -102,7 +103,7 @@ def run_ucs(ldem, out, tag, text):
     open(path, "w").write(text)
     t0 = time.time()
     p = subprocess.run(["nice", ldem, "run", path, "--out", os.path.join(d, "run"), "--threads",
-                        "1"], capture_output=True, text=True)
+                        "1"] + OVERRIDES, capture_output=True, text=True)
     if p.returncode != 0:
         raise RuntimeError(f"{tag}: ldem failed\n{p.stderr[-2000:]}")
     young, ucs, eps = ucs_analysis.analyse(os.path.join(d, "run"))
@@ -121,7 +122,7 @@ def run_one(ldem, out, tag, text):
     open(path, "w").write(text)
     t0 = time.time()
     p = subprocess.run(["nice", ldem, "run", path, "--out", os.path.join(d, "run"), "--threads",
-                        "1"], capture_output=True, text=True)
+                        "1"] + OVERRIDES, capture_output=True, text=True)
     if p.returncode != 0:
         raise RuntimeError(f"{tag}: ldem failed\n{p.stderr[-2000:]}")
     rows = list(csv.DictReader(open(os.path.join(d, "run", "reactions.csv"))))
@@ -209,10 +210,14 @@ def main():
                     help="the levels S of the resolution study")
     ap.add_argument("--scale-tangential-stiffness", action="store_true",
                     help="with the radius scale, also k_t -> S*k_t (default: k_t as in the case)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="an ldem run override for every run (UCS and impact), repeatable")
     ap.add_argument("--tabulate", action="store_true",
                     help="run nothing: print the tables of the results.json in --out")
     a = ap.parse_args()
     studies = a.studies.split(",")
+    for kv in a.set:
+        OVERRIDES.extend(["--set", kv])
     d0 = 5.1e-3 if a.quick else 10.2e-3
     seeds = 1 if a.quick else a.seeds
     lv_d = [float(v) for v in a.levels_diameter.split(",")]
