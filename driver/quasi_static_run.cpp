@@ -95,7 +95,7 @@ RunStatus run_quasi_static(const CaseSpec& spec, const RunOptions& opt) {
   const std::filesystem::path dir = opt.out_dir;
   std::filesystem::create_directories(dir);
   std::filesystem::remove(dir / "checkpoint.h5");
-  std::ofstream(dir / "case.toml") << opt.case_text;
+  detail::write_case_as_run(dir, opt.case_text, opt.overrides, spec.source, spec.resolved_toml);
 
   RunMetadata meta;
   meta.case_name = spec.name;

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -161,6 +162,23 @@ void write_json_atomically(const std::filesystem::path& file, const nlohmann::js
   std::filesystem::rename(tmp, file);
 }
 
+void write_case_as_run(const std::filesystem::path& dir, const std::string& case_text,
+                       const std::vector<std::string>& overrides, const std::string& source,
+                       const std::string& resolved_toml) {
+  std::ofstream out(dir / "case.toml");
+  if (overrides.empty() || resolved_toml.empty()) {
+    out << case_text;
+    return;
+  }
+  out << "# The case as run: " << source << " with\n";
+  for (std::string o : overrides) {
+    std::replace(o.begin(), o.end(), '\n', ' ');
+    out << "#   --set " << o << "\n";
+  }
+  out << "# resolved (comments of the file dropped; docs/case_reference.md, \"--set overrides\")\n";
+  out << resolved_toml;
+}
+
 void draw_pictures(const std::filesystem::path& dir) {
   const std::string script = std::string(LDEM_SOURCE_DIR) + "/post/plot_run.py";
   const std::string cmd = python() + " '" + script + "' '" + dir.string() + "' --quiet";
@@ -304,7 +322,7 @@ RunStatus run_case(const CaseSpec& spec, const RunOptions& opt) {
     restart_step = cp.state.step;
     sim->load_state(std::move(cp.state));
   } else {
-    std::ofstream(dir / "case.toml") << opt.case_text;
+    detail::write_case_as_run(dir, opt.case_text, opt.overrides, spec.source, spec.resolved_toml);
     energy_csv = CsvSeries::create(dir / "energy.csv", energy_columns(particle_run));
     reaction_csv = CsvSeries::create(dir / "reactions.csv", rcols);
     std::filesystem::remove(dir / "checkpoint.h5");

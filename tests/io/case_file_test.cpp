@@ -638,3 +638,34 @@ TEST_CASE("case file: parse_case_file reads a file, or says it cannot", "[io][ca
   CHECK_THROWS_WITH(ldem::parse_case_file(dir / "ldem_no_such_case.toml"),
                     Contains("ldem_no_such_case.toml: cannot open"));
 }
+
+// Every case file of the repository (cases/, validation/): its resolved TOML, which `ldem run
+// --set ...` writes to DIR/case.toml, parses to the same resolved TOML (a fixed point), so a run
+// with overrides can be repeated from its output folder.  The override touches a key every case
+// has, so that the resolved form is the one written.
+TEST_CASE("case file: every repository case reads back from its resolved TOML", "[io][case]") {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> files;
+  for (const char* dir : {"cases", "validation"}) {
+    for (const auto& e : fs::recursive_directory_iterator(fs::path(LDEM_SOURCE_DIR) / dir)) {
+      if (!e.is_regular_file() || e.path().extension() != ".toml") continue;
+      std::ifstream in(e.path());
+      const std::string text((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
+      // case files only (datasets' experiment.toml are not cases)
+      if (text.rfind("[case]", 0) == 0 || text.find("\n[case]") != std::string::npos) {
+        files.push_back(e.path());
+      }
+    }
+  }
+  std::sort(files.begin(), files.end());
+  REQUIRE(files.size() >= 20);
+  for (const fs::path& f : files) {
+    INFO(f.string());
+    const CaseSpec a = ldem::parse_case_file(f, {"case.name=\"resolved\""});
+    REQUIRE(!a.resolved_toml.empty());
+    const CaseSpec b = parse_case_text(a.resolved_toml, f.string());
+    CHECK(b.resolved_toml == a.resolved_toml);
+    CHECK(b.name == "resolved");
+  }
+}
