@@ -53,8 +53,11 @@ Loaded load(const std::string& path, const std::vector<std::string>& overrides) 
 // the core that the thread it waits for needs, and a 2-thread run becomes many times slower than a
 // 1-thread one (measured on validation/impact_breakage/silc.toml at load 3: 9.6 s spinning, 1.8 s
 // passive, 1.2 s on one thread).  So passive waits are ldem's default: with the variable unset,
-// ldem sets it and executes itself once more.  A policy the user sets (active, on a dedicated
-// machine) is kept.  The policy changes no result, only how threads wait.
+// ldem sets it and executes itself once more.  The price on an idle machine, where spinning wins:
+// +11 % (cases/05), +26 % (silc), +75 % (cases/07, a small model whose step is a few barriers)
+// on 2 threads; GOMP_SPINCOUNT=30000 instead kept the idle speed but lost 2-6x under load.  A
+// policy the user sets (active, on a dedicated machine) is kept.  The policy changes no result,
+// only how threads wait.
 void prefer_passive_omp_waits(char** argv) {
   if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
   if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
