@@ -80,7 +80,8 @@ int main(int argc, char** argv) {
   run->add_option("case", run_case, "Case file (TOML); the embedded default case if omitted");
   run->add_option("--out,-o", run_out, "Output directory (default: out/<case name>)");
   run->add_option("--set", run_set, "Override a case key: dotted.key=toml_value (repeatable)");
-  run->add_option("--threads,-t", run_threads, "OpenMP threads (default: all cores)")
+  run->add_option("--threads,-t", run_threads,
+                  "OpenMP threads (default: all cores, one per 20,000 bars at most)")
       ->check(CLI::NonNegativeNumber);
   run->add_option("--restart", restart_dir,
                   "Continue the interrupted run in DIR from its last checkpoint");
@@ -120,7 +121,7 @@ int main(int argc, char** argv) {
     if (*run) {
       Loaded c = load(run_case, run_set);
       ldem::RunOptions opt;
-      opt.threads = run_threads > 0 ? run_threads : omp_get_num_procs();
+      opt.threads = run_threads;  // 0: chosen by the model's size (ldem::default_thread_count)
       opt.restart = !restart_dir.empty();
       opt.out_dir = opt.restart ? restart_dir : (run_out.empty() ? "out/" + c.spec.name : run_out);
       if (opt.restart && !run_out.empty() && run_out != restart_dir) {

@@ -1,6 +1,7 @@
 #include "run.hpp"
 
 #include <fmt/format.h>
+#include <omp.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -231,11 +232,19 @@ std::string describe_case(const CaseSpec& spec, int threads) {
   return out;
 }
 
+int default_thread_count(std::size_t bars) {
+  const std::size_t by_size = std::max<std::size_t>(1, bars / kBarsPerThread);
+  return static_cast<int>(
+      std::min<std::size_t>(by_size, static_cast<std::size_t>(omp_get_num_procs())));
+}
+
 RunStatus run_case(const CaseSpec& spec, const RunOptions& opt) {
   if (spec.method == SolverMethod::quasi_static) return run_quasi_static(spec, opt);
   const Clock::time_point wall0 = Clock::now();
   const Model model = build_model(spec);
-  auto sim = make_simulation(model, opt.threads);
+  const int threads =
+      opt.threads > 0 ? opt.threads : default_thread_count(model.network().bars.size());
+  auto sim = make_simulation(model, threads);
   const Network& net = model.network();
   const std::filesystem::path dir = opt.out_dir;
   const std::uint64_t id = fingerprint(opt.case_text, opt.overrides);
@@ -338,7 +347,7 @@ RunStatus run_case(const CaseSpec& spec, const RunOptions& opt) {
     summary["time"] = sim->state().time;
     summary["dt"] = sim->dt();
     summary["critical_dt"] = sim->critical_time_step();
-    summary["threads"] = opt.threads;
+    summary["threads"] = threads;
     summary["wall_seconds"] = wall;
     summary["broken_bars"] = sim->broken_bar_count();
     if (model.rotational.failure.enabled) {
