@@ -7,7 +7,7 @@ cd "$(dirname "$0")/.."
 packages=(cmake ninja-build g++ pkg-config clang-format
           libeigen3-dev libsuitesparse-dev libhdf5-dev catch2 libcli11-dev libtoml11-dev
           libfmt-dev nlohmann-json3-dev
-          python3 python3-numpy python3-matplotlib python3-h5py python3-scipy)
+          python3 python3-numpy python3-matplotlib python3-h5py python3-scipy python3-pil)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
