@@ -96,7 +96,9 @@ def case_text(diameter, seed, cracks=0, grade=None, quick=False, interface=None,
         if extra else base
 
 
-def run_ucs(ldem, out, tag, text):
+def run_case(ldem, out, tag, text):
+    """Writes OUT/TAG/case_in.toml, runs it (one thread, niced, with the --set overrides) into
+    OUT/TAG/run; returns (run folder, its summary.json, start time)."""
     d = os.path.join(out, tag)
     os.makedirs(d, exist_ok=True)
     path = os.path.join(d, "case_in.toml")
@@ -106,29 +108,25 @@ def run_ucs(ldem, out, tag, text):
                         "1"] + OVERRIDES, capture_output=True, text=True)
     if p.returncode != 0:
         raise RuntimeError(f"{tag}: ldem failed\n{p.stderr[-2000:]}")
-    young, ucs, eps = ucs_analysis.analyse(os.path.join(d, "run"))
-    s = json.load(open(os.path.join(d, "run", "summary.json")))
+    run = os.path.join(d, "run")
+    return run, json.load(open(os.path.join(run, "summary.json"))), t0
+
+
+def run_ucs(ldem, out, tag, text):
+    run, s, t0 = run_case(ldem, out, tag, text)
+    young, ucs, eps = ucs_analysis.analyse(run)
     return {"tag": tag, "young": young, "ucs": ucs, "strain_peak": eps,
-            "young_layer": ucs_analysis.layer_modulus(os.path.join(d, "run")),
+            "young_layer": ucs_analysis.layer_modulus(run),
             "particles": s["particles"]["count"], "bonds": s["particles"]["bonds"],
             "broken": s["broken_bars"], "steps": s["steps"], "wall": time.time() - t0,
             "error": s["energy"]["max_relative_balance_error"]}
 
 
 def run_one(ldem, out, tag, text):
-    d = os.path.join(out, tag)
-    os.makedirs(d, exist_ok=True)
-    path = os.path.join(d, "case_in.toml")
-    open(path, "w").write(text)
-    t0 = time.time()
-    p = subprocess.run(["nice", ldem, "run", path, "--out", os.path.join(d, "run"), "--threads",
-                        "1"] + OVERRIDES, capture_output=True, text=True)
-    if p.returncode != 0:
-        raise RuntimeError(f"{tag}: ldem failed\n{p.stderr[-2000:]}")
-    rows = list(csv.DictReader(open(os.path.join(d, "run", "reactions.csv"))))
+    run, s, t0 = run_case(ldem, out, tag, text)
+    rows = list(csv.DictReader(open(os.path.join(run, "reactions.csv"))))
     t = np.array([float(r["time"]) for r in rows])
     f = np.array([float(r["wall_plate_force"]) for r in rows])
-    s = json.load(open(os.path.join(d, "run", "summary.json")))
     frag = s.get("fracture", {}).get("fragments", {})
     masses = [m for m in frag.get("masses", []) if m > 0.0]
     total = sum(masses) if masses else 1.0
