@@ -154,8 +154,7 @@ def make_dataset(folder, kind, ldem, cache):
     g = b.geometry(k["spec"], k["load"], k.get("resolution", "test"))
     model = SpecimenModel("synthetic", b, g, Runner(ldem, cache, 2), k["final"], STEPS, 2400.0)
     c = model.direct(E_TRUE, F_T_TRUE, G_F_TRUE, {})
-    xq, xu, xf = k["x"]
-    yq, yu, yf = k["y"]
+    xq, yq = k["x"][0], k["y"][0]
     x = c.channels[xq]
     y = c.load * (b.ordinate_factor(yq, g) if hasattr(b, "ordinate_factor") else 1.0)
     ip = int(np.argmax(y))
@@ -168,20 +167,29 @@ def make_dataset(folder, kind, ldem, cache):
         xs = np.linspace(x[ip] * 2 / POINTS, min(2 * x[ip], x.max()), POINTS)
     ys = metrics.model_at(xs, x, y)
     ys = ys + np.random.default_rng(7).normal(0.0, NOISE * float(np.max(y)), POINTS)
+    write_dataset(folder, kind, xs, ys, "tests/loop/test_kinds.py", (0.7, 1.4), k.get("split", SPLIT))
+    return float(np.max(y)), int(ip), len(y) - 1
+
+
+def write_dataset(folder, kind, xs, ys, writer, ft_bounds, split):
+    """A dataset folder in the documented format (FORMAT.md) for the curve (xs, ys) in SI units: curve.csv in the
+    kind's file units, experiment.toml with E and G_f known and f_t fitted from 0.8·F_T_TRUE within
+    ft_bounds·F_T_TRUE, the split, and PROVENANCE.md naming the writer."""
+    k = KINDS[kind]
+    xq, xu, xf = k["x"]
+    yq, yu, yf = k["y"]
     os.makedirs(folder, exist_ok=True)
     with open(os.path.join(folder, "curve.csv"), "w") as f:
-        f.write(f"# synthetic ({kind}, tests/loop/test_kinds.py)\n{xq} [{xu}],{yq} [{yu}]\n")
+        f.write(f"# synthetic ({kind}, {writer})\n{xq} [{xu}],{yq} [{yu}]\n")
         for a, v in zip(xs, ys):
             f.write(f"{a * xf:.9g},{v * yf:.9g}\n")
     with open(os.path.join(folder, "experiment.toml"), "w") as f:
         f.write(EXPERIMENT.format(name=os.path.basename(folder), kind=kind, specimen=k["specimen"],
-                                  loading=k["loading"], E=E_TRUE, ft0=0.8 * F_T_TRUE, lo=0.7 * F_T_TRUE,
-                                  hi=1.4 * F_T_TRUE, gf=G_F_TRUE, xq=xq, yq=yq,
-                                  split=k.get("split", SPLIT)))
+                                  loading=k["loading"], E=E_TRUE, ft0=0.8 * F_T_TRUE, lo=ft_bounds[0] * F_T_TRUE,
+                                  hi=ft_bounds[1] * F_T_TRUE, gf=G_F_TRUE, xq=xq, yq=yq, split=split))
     with open(os.path.join(folder, "PROVENANCE.md"), "w") as f:
-        f.write("Synthetic data written by tests/loop/test_kinds.py (one ldem quasi-static run plus 1 % white "
+        f.write(f"Synthetic data written by {writer} (one ldem quasi-static run plus 1 % white "
                 "noise). Not a measurement.\n")
-    return float(np.max(y)), int(ip), len(y) - 1
 
 
 def compressive_parameter(folder, ldem, tmp, peak):

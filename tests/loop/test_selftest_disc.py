@@ -78,21 +78,7 @@ def make_dataset(folder, ldem, cache, q):
     xs = np.linspace(end / POINTS, end, POINTS)
     ys = metrics.model_at(xs, x, y)
     ys = ys + np.random.default_rng(11).normal(0.0, kinds.NOISE * float(np.max(ys)), POINTS)
-    os.makedirs(folder, exist_ok=True)
-    xq, xu, xf = k["x"]
-    yq, yu, yf = k["y"]
-    with open(os.path.join(folder, "curve.csv"), "w") as f:
-        f.write(f"# synthetic ({KIND}, tests/loop/test_selftest_disc.py)\n{xq} [{xu}],{yq} [{yu}]\n")
-        for a, v in zip(xs, ys):
-            f.write(f"{a * xf:.9g},{v * yf:.9g}\n")
-    with open(os.path.join(folder, "experiment.toml"), "w") as f:
-        f.write(kinds.EXPERIMENT.format(name=os.path.basename(folder), kind=KIND, specimen=k["specimen"],
-                                        loading=k["loading"], E=kinds.E_TRUE, ft0=0.8 * kinds.F_T_TRUE,
-                                        lo=0.5 * kinds.F_T_TRUE, hi=1.4 * kinds.F_T_TRUE, gf=kinds.G_F_TRUE,
-                                        xq=xq, yq=yq, split=kinds.SPLIT))
-    with open(os.path.join(folder, "PROVENANCE.md"), "w") as f:
-        f.write("Synthetic data written by tests/loop/test_selftest_disc.py (one ldem quasi-static run plus 1 % "
-                "white noise). Not a measurement.\n")
+    kinds.write_dataset(folder, KIND, xs, ys, "tests/loop/test_selftest_disc.py", (0.5, 1.4), kinds.SPLIT)
 
 
 def main():
