@@ -358,24 +358,24 @@ template <class T>
     const T& rest_length) {
   using namespace parallel_bond_detail;
   using V = std::array<T, 3>;
-  BondKinematicsT<T> k;
-  k.length = LaneMath<T>::sqrt(dot(separation, separation));
-  const V n = scale(1.0 / k.length, separation);
-  k.axis = n;
-  k.t1 = normal_to_lanes(n);
-  k.t2 = cross(n, k.t1);
-  k.arm_i = apply(rotation_i, reference_direction);
-  k.arm_j = apply(rotation_j, reference_direction);
-  k.ref_i = apply(rotation_i, twist_reference);
-  k.ref_j = apply(rotation_j, twist_reference);
-  const V theta_i = cross(n, k.arm_i), theta_j = cross(n, k.arm_j);
+  // Built from its parts in one aggregate initialisation: a default-constructed k (zeroed
+  // members, then assigned) cost a 900-byte memset per lane group in the bond loop.
+  const T length = LaneMath<T>::sqrt(dot(separation, separation));
+  const V n = scale(1.0 / length, separation);
+  const V t1 = normal_to_lanes(n);
+  const V t2 = cross(n, t1);
+  const V arm_i = apply(rotation_i, reference_direction);
+  const V arm_j = apply(rotation_j, reference_direction);
+  const V ref_i = apply(rotation_i, twist_reference);
+  const V ref_j = apply(rotation_j, twist_reference);
+  const V theta_i = cross(n, arm_i), theta_j = cross(n, arm_j);
   const V us = scale(0.5 * rest_length, add(theta_i, theta_j));
   const V tb = sub(theta_j, theta_i);
-  k.deformation.normal_elongation = k.length - rest_length;
-  k.deformation.shear = {dot(us, k.t1), dot(us, k.t2)};
-  k.deformation.bending = {dot(tb, k.t1), dot(tb, k.t2)};
-  k.deformation.twist = dot(n, cross(k.ref_i, k.ref_j));
-  return k;
+  const BondDeformationT<T> deformation{length - rest_length,
+                                        {dot(us, t1), dot(us, t2)},
+                                        {dot(tb, t1), dot(tb, t2)},
+                                        dot(n, cross(ref_i, ref_j))};
+  return BondKinematicsT<T>{deformation, length, n, t1, t2, arm_i, arm_j, ref_i, ref_j};
 }
 [[gnu::always_inline]] inline BondKinematics bond_kinematics(
     const std::array<double, 3>& separation, const std::array<double, 3>& reference_direction,

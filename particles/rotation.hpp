@@ -9,7 +9,7 @@
 // rotations", Acta Geotechnica 4:117).  Both factors are unit quaternions, so only round-off
 // moves |q| from 1; the update renormalises every step, which keeps |q| − 1 at a few ulps and
 // R(q) orthonormal to round-off however many steps are taken (tests/particles/rotation_test.cpp).
-// Small angles use the Taylor series of sin(x)/x so ω → 0 is exact.
+// Small angles use the Taylor series of cos(x) and sin(x)/x, so ω → 0 is exact.
 #include <array>
 #include <cmath>
 
@@ -47,9 +47,14 @@ inline Quaternion operator*(const Quaternion& a, const Quaternion& b) {
 inline Quaternion rotation_quaternion(const std::array<double, 3>& phi) {
   const double angle = std::sqrt(phi[0] * phi[0] + phi[1] * phi[1] + phi[2] * phi[2]);
   const double h = 0.5 * angle;
-  // sin(h)/angle = ½·sinc(h); Taylor to h⁴ below 1e-4 (error < h⁶/5040 ≈ 2e-28, far below ulp).
-  const double s =
-      h < 1e-4 ? 0.5 * (1.0 - h * h / 6.0 + h * h * h * h / 120.0) : std::sin(h) / angle;
+  // sin(h)/angle = ½·sinc(h) and cos(h) by their Taylor series to h⁴ below 1e-4 (errors
+  // < h⁶/5040 ≈ 2e-28 and h⁶/720 ≈ 1.4e-27, far below an ulp of 1): a particle turns far less
+  // than 1e-4 rad per step, and the library cos was a tenth of the particle step's time.
+  if (h < 1e-4) {
+    const double s = 0.5 * (1.0 - h * h / 6.0 + h * h * h * h / 120.0);
+    return {1.0 - 0.5 * (h * h) + h * h * h * h / 24.0, s * phi[0], s * phi[1], s * phi[2]};
+  }
+  const double s = std::sin(h) / angle;
   return {std::cos(h), s * phi[0], s * phi[1], s * phi[2]};
 }
 

@@ -261,6 +261,51 @@ struct BondLoop {
       const L rest = bond_lanes(l0);
       const BondKinematicsT<L> k =
           bond_kinematics_lanes<L>(separation, n0, p0, rot_a.data(), rot_c.data(), rest);
+      if constexpr (!kEnergy) {
+        // The common case, every lane of the group undamaged after this step (ε_max ≤ ε_p) and
+        // no Mohr–Coulomb limit to test: respond's operations lane-wise.  There the law is
+        // linear (F = EA·ε), the integrity is exactly 1 (so d·k·q = k·q and the modes release
+        // (1 − 1)·W = 0, leaving bond_diss as it is), nothing breaks, and every bond carries:
+        // each lane gets the bits respond gives it, and the work is summed in stored order.
+        const L strain = k.length * bond_lanes(inv_l0) - 1.0;
+        const L before = bond_lanes(emax);
+        const L history = before < strain ? strain : before;  // std::max(ε_max, ε) per lane
+        const auto undamaged = (history <= bond_lanes(ep)) & (history < bond_lanes(er));
+        bool all_undamaged = !shear_limit;
+        for (std::size_t l = 0; l < kLanes; ++l) all_undamaged &= undamaged[l] != 0;
+        if (all_undamaged) {
+          BondActionT<L> action;
+          action.normal_force = bond_lanes(ea) * strain;
+          const L shear_k = bond_lanes(ks), bending_k = bond_lanes(kb);
+          for (int e = 0; e < 2; ++e) {
+            action.shear_force[e] = shear_k * k.deformation.shear[e];
+            action.bending_moment[e] = bending_k * k.deformation.bending[e];
+          }
+          action.twist_moment = bond_lanes(kt) * k.deformation.twist;
+          const L step_work =
+              0.5 * (bond_lanes(f_prev) + action.normal_force) * (k.length - bond_lanes(l_prev));
+          for (std::size_t l = 0; l < kLanes; ++l) work += step_work[l];
+          if constexpr (kCommit) {
+            for (std::size_t l = 0; l < kLanes; ++l) {
+              emax[b + l] = history[l];
+              f_prev[b + l] = action.normal_force[l];
+              l_prev[b + l] = k.length[l];
+            }
+          }
+          const BondLoadsT<L> lv = bond_loads_lanes<L>(k, action, rest);
+          for (std::size_t l = 0; l < kLanes; ++l) {
+            BondLoads loads;
+            for (int e = 0; e < 3; ++e) {
+              loads.force_i[e] = lv.force_i[e][l];
+              loads.force_j[e] = lv.force_j[e][l];
+              loads.moment_i[e] = lv.moment_i[e][l];
+              loads.moment_j[e] = lv.moment_j[e][l];
+            }
+            scatter(b + l, loads, {separation[0][l], separation[1][l], separation[2][l]});
+          }
+          continue;
+        }
+      }
       BondResponse r[kLanes];
       bool carries[kLanes];
       for (std::size_t l = 0; l < kLanes; ++l) {
@@ -664,6 +709,56 @@ void Simulation::rebuild_neighbours() {
   ++p.builds;
 }
 
+// ParticleRun::slab_split and owned for `threads` threads.  Which thread does what changes no
+// result: each slab's sums and each particle's loads are the same whoever computes them.
+void Simulation::partition_bond_work(int threads) {
+  ParticleRun& p = *prun_;
+  const Bars& bars = net_.bars;
+  const std::size_t slabs = bars.slab_count(), n = net_.nodes.size();
+  const std::size_t nt = static_cast<std::size_t>(threads);
+  std::vector<std::size_t> thread_of_slab(slabs, 0);
+  for (std::size_t colour = 0; colour < 2; ++colour) {
+    std::vector<std::size_t>& split = p.slab_split[colour];
+    const std::size_t count = slabs > colour ? (slabs - colour + 1) / 2 : 0;
+    std::size_t total = 0;
+    for (std::size_t m = 0; m < count; ++m) {
+      const std::size_t s = colour + 2 * m;
+      total += bars.slab_begin[s + 1] - bars.slab_begin[s];
+    }
+    // Thread t starts at the first slab whose preceding bonds reach t/nt of the colour's total.
+    split.assign(nt + 1, count);
+    split[0] = 0;
+    std::size_t before = 0, t = 1;
+    for (std::size_t m = 0; m < count && t < nt; ++m) {
+      while (t < nt && before * nt >= total * t) split[t++] = m;
+      const std::size_t s = colour + 2 * m;
+      before += bars.slab_begin[s + 1] - bars.slab_begin[s];
+    }
+    for (std::size_t u = 0; u < nt; ++u) {
+      for (std::size_t m = split[u]; m < split[u + 1]; ++m) thread_of_slab[colour + 2 * m] = u;
+    }
+  }
+  std::vector<std::size_t> lowest(n, slabs);
+  for (std::size_t s = 0; s < slabs; ++s) {
+    for (std::size_t b = bars.slab_begin[s]; b < bars.slab_begin[s + 1]; ++b) {
+      lowest[bars.node_a[b]] = std::min(lowest[bars.node_a[b]], s);
+      lowest[bars.node_b[b]] = std::min(lowest[bars.node_b[b]], s);
+    }
+  }
+  // Owner per particle (one without bonds by its index), then grouped by owner in index order.
+  std::vector<std::size_t> owner(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    owner[i] = lowest[i] < slabs ? thread_of_slab[lowest[i]] : i * nt / n;
+  }
+  p.owned_begin.assign(nt + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) ++p.owned_begin[owner[i] + 1];
+  for (std::size_t u = 0; u < nt; ++u) p.owned_begin[u + 1] += p.owned_begin[u];
+  p.owned.resize(n);
+  std::vector<std::size_t> next(p.owned_begin.begin(), p.owned_begin.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) p.owned[next[owner[i]]++] = static_cast<std::uint32_t>(i);
+  p.partition_threads = threads;
+}
+
 // The bond loop for particles: per bond of one slab, in stored order, the normal bar (its law
 // advances ε_max, as in bar_forces) and the beam modes from positions and orientations at t_n,
 // softened by the bar's integrity; force and moments scattered to both particles.  Same slab
@@ -721,7 +816,6 @@ void Simulation::bond_forces() {
   const double* p0z = p.p0z.data();
   const std::size_t slabs = bars.slab_count();
   const std::size_t* begin = bars.slab_begin.data();
-  const std::size_t n = fx_.size();
   // Virial stress (particle_stress.hpp), only when asked for: Σ sym(r ⊗ f) per particle.
   const bool stress_on = p.stress_on;
   double* stress = p.stress.data();
@@ -734,57 +828,72 @@ void Simulation::bond_forces() {
                       p0x,         p0y,       p0z,     begin,         stress_on,
                       stress};
 
+  if (p.partition_threads != threads_) partition_bond_work(threads_);
+  const std::size_t parts = static_cast<std::size_t>(p.partition_threads);
+  const std::uint32_t* owned = p.owned.data();
+  const std::size_t* owned_begin = p.owned_begin.data();
 #pragma omp parallel num_threads(threads_)
   {
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      std::fill(bond_load + kLoad * i, bond_load + kLoad * (i + 1), 0.0);
-      const auto m = Quaternion{qw[i], qx[i], qy[i], qz[i]}.matrix();
-      double* f = frame + kFrame * i;
-      std::copy(m.begin(), m.end(), f);
-      f[9] = x[i];
-      f[10] = y[i];
-      f[11] = z[i];
-      if (stress_on)
-        std::fill(stress + kStressComponents * i, stress + kStressComponents * (i + 1), 0.0);
+    // Thread tid takes the parts tid, tid + nt, …: its own one, unless the runtime gave fewer
+    // threads than asked.
+    const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t tid = static_cast<std::size_t>(omp_get_thread_num());
+    for (std::size_t t = tid; t < parts; t += nt) {
+      for (std::size_t k = owned_begin[t]; k < owned_begin[t + 1]; ++k) {
+        const std::uint32_t i = owned[k];
+        std::fill(bond_load + kLoad * i, bond_load + kLoad * (i + 1), 0.0);
+        const auto m = Quaternion{qw[i], qx[i], qy[i], qz[i]}.matrix();
+        double* f = frame + kFrame * i;
+        std::copy(m.begin(), m.end(), f);
+        f[9] = x[i];
+        f[10] = y[i];
+        f[11] = z[i];
+        if (stress_on)
+          std::fill(stress + kStressComponents * i, stress + kStressComponents * (i + 1), 0.0);
+      }
     }
+#pragma omp barrier
     for (std::size_t colour = 0; colour < 2; ++colour) {
-#pragma omp for schedule(dynamic, 1)
-      for (std::size_t s = colour; s < slabs; s += 2) {
-        const SlabSums sums = use_avx_lanes() ? bond_slab_avx<kEnergy, kCommit>(loop, s)
-                                              : bond_slab_sse2<kEnergy, kCommit>(loop, s);
-        const double work = sums.work;
-        const std::size_t breaks = sums.breaks;
-        if constexpr (kCommit) {
-          slab_work[s] += work;
-          if (breaks > 0) {
+      const std::size_t* split = p.slab_split[colour].data();
+      for (std::size_t t = tid; t < parts; t += nt)
+        for (std::size_t m = split[t]; m < split[t + 1]; ++m) {
+          const std::size_t s = colour + 2 * m;
+          const SlabSums sums = use_avx_lanes() ? bond_slab_avx<kEnergy, kCommit>(loop, s)
+                                                : bond_slab_sse2<kEnergy, kCommit>(loop, s);
+          const double work = sums.work;
+          const std::size_t breaks = sums.breaks;
+          if constexpr (kCommit) {
+            slab_work[s] += work;
+            if (breaks > 0) {
 #pragma omp atomic
-            p.bond_breaks += breaks;
+              p.bond_breaks += breaks;
+            }
+          }
+          if constexpr (kEnergy) {
+            slab_stored_[s] = sums.stored;
+            slab_dissipated_[s] = sums.dissipated;
+            slab_work_now_[s] = slab_work[s] + (kCommit ? 0.0 : work);
+            p.slab_shear[s] = sums.shear;
+            p.slab_bending[s] = sums.bending;
+            p.slab_twist[s] = sums.twist;
+            p.slab_modes[s] = sums.modes;
           }
         }
-        if constexpr (kEnergy) {
-          slab_stored_[s] = sums.stored;
-          slab_dissipated_[s] = sums.dissipated;
-          slab_work_now_[s] = slab_work[s] + (kCommit ? 0.0 : work);
-          p.slab_shear[s] = sums.shear;
-          p.slab_bending[s] = sums.bending;
-          p.slab_twist[s] = sums.twist;
-          p.slab_modes[s] = sums.modes;
-        }
-      }
+#pragma omp barrier
     }
     // Each particle's sum starts from 0 and takes its bonds in the same order as before: fx..
     // receive the same bits as when the loop scattered into them directly.
-#pragma omp for schedule(static)
-    for (std::size_t i = 0; i < n; ++i) {
-      const double* l = bond_load + kLoad * i;
-      fx[i] = l[0];
-      fy[i] = l[1];
-      fz[i] = l[2];
-      mx[i] = l[3];
-      my[i] = l[4];
-      mz[i] = l[5];
-    }
+    for (std::size_t t = tid; t < parts; t += nt)
+      for (std::size_t k = owned_begin[t]; k < owned_begin[t + 1]; ++k) {
+        const std::uint32_t i = owned[k];
+        const double* l = bond_load + kLoad * i;
+        fx[i] = l[0];
+        fy[i] = l[1];
+        fz[i] = l[2];
+        mx[i] = l[3];
+        my[i] = l[4];
+        mz[i] = l[5];
+      }
   }
   if constexpr (kEnergy) {
     // The (empty) mirror group of the lattice layout.
@@ -863,16 +972,38 @@ void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offse
   double energy_sum = 0.0, friction_sum = 0.0;
   std::size_t active = 0;
   const std::size_t live = p.live.size();
-  constexpr std::size_t kPrefetchAhead = 8;  // candidates
+  // The screen, in parallel: which live candidates overlap at t_n (most do not: a candidate is
+  // any pair within the skin), and the springs of those that do not are reset.  Each candidate
+  // writes only its own entries; the overlap is recomputed below by the same operations, so the
+  // serial pass sees the same values and sums the touching ones in key order as before.
+  p.touching.resize(live);
+  std::uint8_t* touching = p.touching.data();
+  const ParticleContact* contacts = p.contacts.data();
+  const double* radius = rm.radius.data();
+  double* spring_x = state_.contact_sx.data();
+  double* spring_y = state_.contact_sy.data();
+  double* spring_z = state_.contact_sz.data();
+  const std::uint32_t* live_index = p.live.data();
+  const V3* walls_at = wall_pos.data();
+  const RigidWall* walls = rm.walls.data();
+#pragma omp parallel for num_threads(threads_) schedule(static)
   for (std::size_t k = 0; k < live; ++k) {
-    // The live candidates are scattered over the list and its spring columns: fetch ahead.
-    if (k + kPrefetchAhead < live) {
-      const std::uint32_t ahead = p.live[k + kPrefetchAhead];
-      __builtin_prefetch(&p.contacts[ahead]);
-      __builtin_prefetch(&state_.contact_sx[ahead]);
-      __builtin_prefetch(&state_.contact_sy[ahead]);
-      __builtin_prefetch(&state_.contact_sz[ahead]);
+    const std::uint32_t c = live_index[k];
+    const ParticleContact& ct = contacts[c];
+    const std::uint32_t i = ct.i;
+    double overlap;
+    if (!ct.wall) {
+      const std::uint32_t j = ct.j;
+      const V3 d{x[j] - x[i], y[j] - y[i], z[j] - z[i]};
+      overlap = radius[i] + radius[j] - std::sqrt(dot(d, d));
+    } else {
+      overlap = radius[i] - dot(sub({x[i], y[i], z[i]}, walls_at[ct.j]), walls[ct.j].normal);
     }
+    touching[k] = overlap > 0.0;
+    if (overlap <= 0.0 && commit) spring_x[c] = spring_y[c] = spring_z[c] = 0.0;
+  }
+  for (std::size_t k = 0; k < live; ++k) {
+    if (!touching[k]) continue;
     const std::uint32_t c = p.live[k];
     const ParticleContact& ct = p.contacts[c];
     const std::uint32_t i = ct.i;

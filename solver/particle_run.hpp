@@ -39,6 +39,19 @@ struct ParticleRun {
   static constexpr std::size_t kStale = static_cast<std::size_t>(-1);
   std::vector<std::uint32_t> live;
   std::size_t bond_breaks = 0, live_breaks = kStale;
+  // Per live candidate: 1 when it overlaps at t_n (contact_forces' parallel screen).
+  std::vector<std::uint8_t> touching;
+  // The bond loop's work per thread, for `partition_threads` threads (Simulation::
+  // partition_bond_work): slabs [slab_split[c][t], slab_split[c][t+1]) of colour c (the c-th,
+  // (c+2)-th … slab counted from 0) go to thread t, contiguous and about equal in bonds, and
+  // the particles owned[owned_begin[t] … owned_begin[t+1]) are the ones whose lowest slab is
+  // thread t's: t writes their frames and reads back their loads, so a particle's blocks stay
+  // in the cache of the core that uses them (dynamic slabs and static particle blocks made the
+  // frame copy 4× dearer on two threads than on one).
+  int partition_threads = 0;
+  std::array<std::vector<std::size_t>, 2> slab_split;
+  std::vector<std::uint32_t> owned;
+  std::vector<std::size_t> owned_begin;
   std::vector<double> build_x, build_y, build_z;  // positions at the last list build
   std::vector<double> build_wall_travel;          // ∫ramp of each wall at the last build
   double max_radius = 0.0, skin = 0.0;

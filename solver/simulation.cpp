@@ -410,11 +410,12 @@ bool Simulation::advance(bool record, bool commit) {
     const double* v = comps_v[d];
     double* vn = comps_vn[d];
     const double* f = comps_f[d];
+    // Components are independent: no barrier between them (nowait), one at the region's end.
     if (settings_.fixed_component[d]) {
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
       for (std::size_t i = 0; i < n; ++i) vn[i] = 0.0;
     } else {
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
       for (std::size_t i = 0; i < n; ++i) vn[i] = (keep * v[i] + dt * im[i] * f[i]) * inv_gain;
     }
   }

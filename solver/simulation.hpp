@@ -120,6 +120,7 @@ class Simulation {
   void bond_forces();
   void contact_forces(bool energy, bool commit, std::size_t wall_offset);
   void rebuild_neighbours();
+  void partition_bond_work(int threads);
   void advance_rotations(bool record, bool commit);
   // Virial stress and the stress criterion (particle_stress.cpp).
   void setup_particle_stress();

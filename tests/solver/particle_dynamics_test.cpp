@@ -220,13 +220,16 @@ TEST_CASE("a rigid rotation of a bonded cluster loads nothing", "[solver][partic
   CHECK(max_w < w_tol);
 }
 
-TEST_CASE("particle runs are bit-identical with 1 and 2 threads", "[solver][particles][threads]") {
+// 3 threads too: the bond loop splits its slabs and particles per thread (partition_bond_work),
+// and an odd count leaves parts of unequal size.
+TEST_CASE("particle runs are bit-identical with 1, 2 and 3 threads",
+          "[solver][particles][threads]") {
   const Cluster c = bonded_cluster();
   SolverSettings settings;
   settings.damping = 100.0;
   std::vector<State> states;
   std::vector<double> balances;
-  for (int threads : {1, 2}) {
+  for (int threads : {1, 2, 3}) {
     Simulation sim(c.model.network, settings, {}, {}, {}, threads, &c.rot);
     shake(sim, 5);
     for (int s = 0; s < 300; ++s) REQUIRE(sim.step(s % 10 == 0));
@@ -235,15 +238,17 @@ TEST_CASE("particle runs are bit-identical with 1 and 2 threads", "[solver][part
     balances.push_back(sim.last_ledger().balance_error());
   }
   REQUIRE(c.model.network.bars.slab_count() >= 2);
-  const State &a = states[0], &b = states[1];
-  CHECK(same_bits(a.x, b.x));
-  CHECK(same_bits(a.vy, b.vy));
-  CHECK(same_bits(a.wz, b.wz));
-  CHECK(same_bits(a.qx, b.qx));
-  CHECK(same_bits(a.bar_force, b.bar_force));
-  CHECK(same_bits(a.contact_key, b.contact_key));
-  CHECK(same_bits(a.contact_sx, b.contact_sx));
-  CHECK(std::memcmp(&balances[0], &balances[1], sizeof(double)) == 0);
+  for (std::size_t k : {1, 2}) {
+    const State &a = states[0], &b = states[k];
+    CHECK(same_bits(a.x, b.x));
+    CHECK(same_bits(a.vy, b.vy));
+    CHECK(same_bits(a.wz, b.wz));
+    CHECK(same_bits(a.qx, b.qx));
+    CHECK(same_bits(a.bar_force, b.bar_force));
+    CHECK(same_bits(a.contact_key, b.contact_key));
+    CHECK(same_bits(a.contact_sx, b.contact_sx));
+    CHECK(std::memcmp(&balances[0], &balances[k], sizeof(double)) == 0);
+  }
 }
 
 namespace {
