@@ -102,13 +102,16 @@ TEST_CASE("explicit crushing is bit-identical with 1 and 2 threads",
   CHECK(std::memcmp(&la, &lb, sizeof(EnergyLedger)) == 0);
 }
 
-TEST_CASE("quasi-static: compression past the peak, the law's dissipation within W − U",
-          "[solver][compression][quasi_static]") {
-  // Platen displacement control (y_max down, y_min fixed, one node pinned in x).  W − U is not
-  // below the law's dissipation (no energy made) beyond the error of the trapezoidal external
-  // work on the concave pre-peak branch (≤ ½·ΔF·Δu per step where bars soften: 5 % of the law's
-  // dissipation bounds it on 150 steps); it exceeds it by the elastic energy released when the
-  // load drops within a step (displacement control cannot follow a snap-back).
+namespace {
+// The plate of the test below crushed under platen displacement control in `steps` increments:
+// the peak and last load, the crushed bars, the ledger at the end, and the largest shortfall of
+// W − U below the law's dissipation over the increments, relative to the law's dissipation then.
+struct CrushRun {
+  double peak = 0.0, last = 0.0, worst_shortfall = 0.0;
+  std::size_t crushed = 0;
+  EnergyLedger ledger;
+};
+CrushRun crush_quasi_statically(int steps) {
   const LatticeModel m = crushable_plate(1.5);
   const double height = 10 * 5e-5;
   std::vector<PrescribedMotion> bc = {
@@ -123,29 +126,52 @@ TEST_CASE("quasi-static: compression past the peak, the law's dissipation within
   for (std::uint32_t i = 0; i < m.network.nodes.size(); ++i) flat.nodes.push_back(i);
   bc.push_back(flat);
   QuasiStaticSettings s;
-  s.steps = 150;
+  s.steps = steps;
   s.control_nodes = m.node_sets.at("y_max");
   s.control_component = 1;
   s.final_control = -0.075 * height;  // twice the bars' ε_pc = −0.0375
   QuasiStaticSolver qs(m.network, s, bc, {}, {});
-  double peak = 0.0;
+  CrushRun out;
   while (!qs.finished()) {
     qs.advance();
-    peak = std::max(peak, -qs.reading().reaction[1]);
+    out.peak = std::max(out.peak, -qs.reading().reaction[1]);
     const EnergyLedger& e = qs.ledger();
-    // 1e-6 of the work: the round-off of the trapezoidal increments.  The factor 0.95 is not
-    // round-off: W is summed by trapezoids over increments, which on the concave pre-peak branch
-    // under-count the work, so W − U falls short of the law's dissipation (1.2 % short on this
-    // run when the test was written).  A step-halving check would be the stronger test.
-    INFO("step " << qs.state().step << " W " << e.external_work << " U " << e.elastic);
-    REQUIRE(e.fracture >= 0.95 * e.fracture_law - 1e-6 * e.max_external_work);
+    if (e.fracture_law > 0.0) {
+      out.worst_shortfall =
+          std::max(out.worst_shortfall, (e.fracture_law - e.fracture) / e.fracture_law);
+    }
   }
-  const double last = -qs.reading().reaction[1];
-  INFO("peak " << peak << " N, last " << last << " N, crushed " << qs.crushed_bar_count());
-  CHECK(qs.crushed_bar_count() > 0);
-  CHECK(qs.ledger().fracture_law > 0.0);
-  CHECK(last < 0.5 * peak);  // a peak, then the load falls
-  WARN("quasi-static crushing: W - U = " << qs.ledger().fracture / qs.ledger().fracture_law
-                                         << " x the law's dissipation, " << qs.crushed_bar_count()
-                                         << " bars crushed");
+  out.last = -qs.reading().reaction[1];
+  out.crushed = qs.crushed_bar_count();
+  out.ledger = qs.ledger();
+  return out;
+}
+}  // namespace
+
+TEST_CASE("quasi-static: compression past the peak, the law's dissipation within W − U",
+          "[solver][compression][quasi_static]") {
+  // Platen displacement control (y_max down, y_min fixed, one node pinned in x).  The bars'
+  // dissipation is exact (their histories); W is summed by trapezoids over the increments, which
+  // on the concave pre-peak branch under-count it, so W − U may fall short of the law's
+  // dissipation by a discretisation error, and by nothing else: the shortfall must vanish as the
+  // increments shrink.  Measured when written: 1.47 / 0.88 / 0.74 / 0.25 % at 75 / 150 / 300 /
+  // 600 increments.  Over a 4× refinement a first-order error falls to 0.25 of itself; 0.5 is
+  // asked, halfway to no convergence at all, because crushing events that fall inside an
+  // increment make the error only piecewise smooth.  W − U also exceeds the law by the elastic
+  // energy released when the load drops within an increment (displacement control cannot follow
+  // a snap-back): that part does not vanish and is not tested here.
+  const CrushRun coarse = crush_quasi_statically(150);
+  const CrushRun fine = crush_quasi_statically(600);
+  INFO("worst shortfall of W - U below the law: " << coarse.worst_shortfall << " (150 steps), "
+                                                  << fine.worst_shortfall << " (600 steps)");
+  CHECK(coarse.worst_shortfall > 0.0);  // else the refinement below would test nothing
+  CHECK(fine.worst_shortfall < 0.5 * coarse.worst_shortfall);
+  INFO("peak " << coarse.peak << " N, last " << coarse.last << " N, crushed " << coarse.crushed);
+  CHECK(coarse.crushed > 0);
+  CHECK(coarse.ledger.fracture_law > 0.0);
+  CHECK(coarse.last < 0.5 * coarse.peak);  // a peak, then the load falls
+  WARN("quasi-static crushing, 150 steps: W - U = "
+       << coarse.ledger.fracture / coarse.ledger.fracture_law << " x the law's dissipation, "
+       << coarse.crushed << " bars crushed; worst shortfall " << coarse.worst_shortfall
+       << ", at 600 steps " << fine.worst_shortfall);
 }
