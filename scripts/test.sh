@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite, as CI runs it:
 #   1. set up and build (Release, warnings are errors);
-#   2. every test (ctest) except those labelled "manual" (the loop's full self-test, ~25 min:
-#      ctest --test-dir build -L manual runs it);
+#   2. every test (ctest) except those labelled "manual" (none at present: the loop's full
+#      self-test, once manual, now runs here);
 #   3. the code is formatted with the root .clang-format;
 #   4. the quick tests (Catch tag [slow] excluded) once more under AddressSanitizer + UBSan.
 set -euo pipefail

@@ -20,16 +20,12 @@ set_tests_properties(loop/nothing_to_fit PROPERTIES TIMEOUT 120)
 add_test(NAME loop/scaling COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_scaling.py $<TARGET_FILE:ldem>)
 set_tests_properties(loop/scaling PROPERTIES LABELS slow TIMEOUT 300)
 
-# The self-test: planted effects in synthetic data made with ldem.  The full set (7 planted cases,
-# ~25 minutes on 2 cores) is labelled "manual" and left out of CI (scripts/test.sh); CI runs two of
-# them: a library effect that must be selected with its parameter recovered (softening shape), and
-# the effect outside the library that must come back as an unexplained structured residual.
+# The self-test: planted effects in synthetic data made with ldem, all 7 planted cases (no effect,
+# each of the five curve effects of the library, and self-weight, outside the library).  In CI
+# since the quasi-static solver keeps its factor across increments: 114 s alone on the 2-core
+# machine (2026-12-21), against ~25 min before, when CI ran only two of the cases.
 add_test(NAME loop/selftest COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_selftest.py $<TARGET_FILE:ldem>)
-set_tests_properties(loop/selftest PROPERTIES LABELS "slow;manual" TIMEOUT 3600)
-add_test(NAME loop/selftest_ci
-         COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_selftest.py $<TARGET_FILE:ldem>
-                 --only softening_shape,self_weight)
-set_tests_properties(loop/selftest_ci PROPERTIES LABELS slow TIMEOUT 1500)
+set_tests_properties(loop/selftest PROPERTIES LABELS slow TIMEOUT 1500)
 
 # The builders of the plane kinds on synthetic ldem data: the base fit recovers f_t within 2 % and
 # malformed copies exit 2 naming the key (14–43 s each on the loaded 2-core machine); uniaxial_compression also
