@@ -48,6 +48,13 @@ class Context:
     materials: dict          # dataset materials (name -> property -> Property)
     geometries: dict         # specimen -> geometry
     notes: list = field(default_factory=list)
+    # observation name -> its ordinate per newton of the specimen's load (1/area for a stress, 1 for a load):
+    # effects whose parameters are per newton (compliance in m/N) convert the ordinate with it
+    ordinate_per_newton: dict = field(default_factory=dict)
+
+    def load_of(self, obs, ordinate):
+        """The specimen's load [N] of an ordinate of observation `obs` (its y in the dataset's quantity)."""
+        return ordinate / self.ordinate_per_newton.get(obs.name, 1.0)
 
 
 class Effect:
@@ -69,6 +76,7 @@ class Effect:
         return {}
 
     def post(self, obs, x_model, load_model, p: dict):
+        """The model curve as the gauges see it: abscissa and the specimen's load [N] in and out."""
         return x_model, load_model
 
     def describe(self, p: dict) -> dict:
@@ -94,9 +102,9 @@ class Compliance(Effect):
 
     def params(self, ctx):
         obs = self._disp_obs(ctx)
-        # scales from the measurement: the secant compliance to the peak, x at the peak
+        # scales from the measurement: the secant compliance to the peak [m/N], x at the peak
         xp = max(o.x[np.argmax(o.y)] for o in obs)
-        cp = max(o.x[np.argmax(o.y)] / o.peak for o in obs)
+        cp = max(o.x[np.argmax(o.y)] / ctx.load_of(o, o.peak) for o in obs)
         # extra compliance up to 3x the specimen's secant compliance to the peak; offset within ±0.5 x_peak
         return [Param("compliance", "m/N", 0.0, 3.0 * cp, start=0.2 * cp),
                 Param("offset", "m", -0.5 * xp, 0.5 * xp, start=0.0)]
@@ -105,6 +113,7 @@ class Compliance(Effect):
         return {"compliance": 0.0, "offset": 0.0}
 
     def post(self, obs, x_model, load_model, p):
+        # load_model in newtons (fit.Problem.predict calls post before converting the load to the ordinate)
         if obs.x_quantity not in DISPLACEMENT_ABSCISSAE:
             return x_model, load_model
         x = x_model + load_model * p["compliance"] + p["offset"]

@@ -120,10 +120,10 @@ class Problem:
             c = curves[o.specimen]
             xm, lm = c.channels[o.x_quantity], c.load
             g = self.models[o.specimen]
+            if effect:                                    # on the load in N (a compliance is in m/N)
+                xm, lm = effect.post(o, xm, lm, eff)
             if hasattr(g.builder, "ordinate_factor"):     # e.g. stress = force / area
                 lm = lm * g.builder.ordinate_factor(o.y_quantity, g.g)
-            if effect:
-                xm, lm = effect.post(o, xm, lm, eff)
             ys.append(metrics.model_at(o.x, xm, lm))
             model_xy.append((xm, lm))
         return ys, model_xy

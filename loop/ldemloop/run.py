@@ -208,7 +208,9 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
     geoms, models = {}, {}
     for spec in specimens:
         geoms[spec], models[spec] = model_for(spec, resolution)
-    ctx = effects_mod.Context(ds.kind, obs, ds.materials, geoms)
+    per_newton = {o.name: (builder.ordinate_factor(o.y_quantity, geoms[o.specimen])
+                           if hasattr(builder, "ordinate_factor") else 1.0) for o in obs}
+    ctx = effects_mod.Context(ds.kind, obs, ds.materials, geoms, ordinate_per_newton=per_newton)
     problem = Problem(obs, models, mp, ctx)
     log(f"{ds.name}: kind {ds.kind}, {len(obs)} observation(s), fit {[p.name for p in mp.free]}, "
         f"Lc = {', '.join(f'{s}: {g.spacing:.4g} m' for s, g in geoms.items())}")

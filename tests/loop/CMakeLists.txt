@@ -49,3 +49,7 @@ set_tests_properties(loop/strength PROPERTIES TIMEOUT 120)
 # kind where the candidate acts (114 s on the loaded 2-core machine).
 add_test(NAME loop/selftest_disc COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_selftest_disc.py $<TARGET_FILE:ldem>)
 set_tests_properties(loop/selftest_disc PROPERTIES LABELS slow TIMEOUT 600)
+# Machine compliance planted on a stress ordinate (the disc's 2P/(πDt)): selected, C recovered in m/N.
+add_test(NAME loop/selftest_compliance
+         COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_selftest_compliance.py $<TARGET_FILE:ldem>)
+set_tests_properties(loop/selftest_compliance PROPERTIES LABELS slow TIMEOUT 600)
