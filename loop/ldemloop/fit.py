@@ -98,8 +98,10 @@ class Problem:
         eff = {p.name: theta_phys[p.name] for p in (effect.params(self.ctx) if effect else [])}
         return mat, eff
 
-    def predict(self, theta_phys: dict, effect, anchor=None):
-        """Model ordinate at every observation's points, and the model curves (for plots), or Infeasible."""
+    def predict(self, theta_phys: dict, effect, anchor=None, snap_tolerant=False):
+        """Model ordinate at every observation's points, and the model curves (for plots), or Infeasible.
+        snap_tolerant: compare with metrics.model_near (a snap-through may sit anywhere within its increment and
+        the neighbouring ones) instead of model_at; the scores use it, the fits do not (see run._evaluate)."""
         mat, eff = self.split(theta_phys, effect)
         E, ft, gf = mat["young_modulus"], mat["tensile_strength"], mat["fracture_energy"]
         l_ch = E * gf / ft ** 2
@@ -124,7 +126,7 @@ class Problem:
                 xm, lm = effect.post(o, xm, lm, eff)
             if hasattr(g.builder, "ordinate_factor"):     # e.g. stress = force / area
                 lm = lm * g.builder.ordinate_factor(o.y_quantity, g.g)
-            ys.append(metrics.model_at(o.x, xm, lm))
+            ys.append(metrics.model_near(o.x, o.y, xm, lm) if snap_tolerant else metrics.model_at(o.x, xm, lm))
             model_xy.append((xm, lm))
         return ys, model_xy
 

@@ -118,8 +118,14 @@ def _refit_anchored(problem, e, ctx, anchor, starts):
 
 
 def _evaluate(problem: Problem, theta: dict, effect, anchor=None):
-    """Metrics of a parameter set: per observation, on calibration / held-out / whole, plus structure."""
-    r = problem.predict(theta, effect, anchor)
+    """Metrics of a parameter set: per observation, on calibration / held-out / whole, plus structure. The model
+    is compared snap-tolerantly (metrics.model_near): a snap-through of the model (a jump of the load within one
+    increment) a fraction of an increment early or late is no misfit, so a few points at a misplaced drop do not
+    decide the score of a candidate (measured on a synthetic wedge-splitting test with nothing planted: the base
+    model's held-out error was 0.076 with three such points, 0.011 compared this way, and `softening_shape` was
+    selected for moving the drops). The fits compare strictly (model_at): the drops' positions carry information
+    the fit needs (the beam self-test's grading and heterogeneity cases were lost when the fits used it too)."""
+    r = problem.predict(theta, effect, anchor, snap_tolerant=True)
     if isinstance(r, Infeasible):
         return None
     ys, xy = r

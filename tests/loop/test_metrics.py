@@ -81,6 +81,22 @@ v = metrics.model_at(np.array([0.5, 1.5, 2.5, 4.0]), xm, ym)
 check("model_at: origin start, snap-back dropped, last value beyond end",
       np.allclose(v, [5.0, 15.0, 25.0, 30.0]), v)
 
+# model_near: a smooth model is model_at, even a steep rise (10 % of the peak per increment); near a snap-through (a drop of 60 % of the peak between x = 1.0 and 1.1
+# at increments of 0.1) a measured drop 0.05 later, or 0.1 later, is no misfit, while a level 0.2 off the
+# model's on either side of the drop still is; points two increments away are compared as by model_at
+xs_m = np.arange(1, 21) * 0.1
+smooth = np.sin(xs_m)
+xo = np.array([0.25, 0.95, 1.35, 1.9])
+v = metrics.model_near(xo, np.zeros(4), xs_m, smooth)
+check("model_near: a smooth model is model_at", np.allclose(v, metrics.model_at(xo, xs_m, smooth)), v)
+ym = np.where(xs_m <= 1.0 + 1e-12, 1.0, 0.4)
+xo = np.array([0.5, 1.05, 1.08, 1.15, 1.12, 0.95, 1.6])
+yo = np.array([0.5, 1.0, 0.9, 1.0, 0.2, 1.2, 0.6])
+v = metrics.model_near(xo, yo, xs_m, ym)
+want = np.array([metrics.model_at([0.5], xs_m, ym)[0], 1.0, 0.9, 1.0, 0.4, 1.0, 0.4])
+check("model_near: a snap-through may sit anywhere in its increment and the next ones", np.allclose(v, want),
+      (v, want))
+
 # regions: y = (0, 5, 9.5, 10, 9.2, 4, 1) -> peak band >= 9: indices 2, 3, 4; pre 0, 1; post 5, 6
 xr = np.arange(7.0)
 yr = np.array([0, 5, 9.5, 10, 9.2, 4, 1.0])

@@ -1,0 +1,122 @@
+#!/usr/bin/python3
+"""Blind trials of the loop (issue 6) on kinds other than the self-tests' beam: synthetic measurements made with
+ldem itself on the `test` lattice of each kind's builder (tests/loop/test_kinds.py: E and G_f known, f_t fitted,
+1 % white noise of the peak), one planted effect or none, an experiment description that never mentions it, and
+the full loop (`ldemloop.run.run_loop`, every candidate). Prints one row per trial: what was planted, what the
+loop selected and what it recovered.
+
+    /usr/bin/python3 validation/loop_blind/run_trials.py LDEM [--only KIND:EFFECT:SPLIT,...] [--work DIR]
+
+Planted values (nodes of the candidates' grids, as in tests/loop/test_selftest.py): softening kink ψ = 0.3,
+G_f grading top/bottom 3.0, machine compliance C = 0.5 × the specimen's secant compliance to the peak with a
+seating offset of 0.1 × the peak's displacement (a stroke-controlled machine: where x + C·F would go back, the
+record jumps, as `metrics.model_at` reads a model). SPLIT "pre" = calibrate on the rising branch, predict the
+rest (test_kinds.py's split); "all" = calibrate on the whole curve (no held-out part: the score is the
+calibration error with the parameter penalty). These are studies, not tests: their outcome is reported in
+README.md as measured, failures included.
+"""
+
+import argparse
+import os
+import shutil
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
+sys.path.insert(0, os.path.join(ROOT, "loop"))
+sys.path.insert(0, os.path.join(ROOT, "validation", "measured"))
+sys.path.insert(0, os.path.join(ROOT, "tests", "loop"))
+
+import test_kinds as kinds  # noqa: E402
+from ldemloop import metrics  # noqa: E402
+from ldemloop.run import run_loop  # noqa: E402
+from ldemloop.simulate import Runner, SpecimenModel  # noqa: E402
+from ldemloop.specimens import builder_for  # noqa: E402
+
+SHAPES = {"softening_shape": ({"softening_psi": 0.3}, "psi", 0.3),
+          "grading": ({"gf_grading_ratio": 3.0}, "gf_top_bottom_ratio", 3.0)}
+TRIALS = [
+    ("wedge_splitting", "none", "pre"), ("wedge_splitting", "none", "all"),
+    ("wedge_splitting", "softening_shape", "pre"), ("wedge_splitting", "softening_shape", "all"),
+    ("wedge_splitting", "grading", "all"),
+    ("uniaxial_tension", "none", "all"), ("uniaxial_tension", "softening_shape", "all"),
+    ("l_shaped_panel", "compliance", "all"), ("l_shaped_panel", "softening_shape", "all"),
+    ("brazilian_disc", "compliance", "disc"),
+]
+SPLITS = {"pre": kinds.SPLIT, "all": 'calibration = [{ data = "curve" }]\nheld_out = []',
+          "disc": kinds.KINDS["brazilian_disc"]["split"]}
+
+
+def make(folder, cache, ldem, kind, effect, split):
+    """The synthetic dataset; returns (parameter name, planted value) or (None, None)."""
+    k = kinds.KINDS[kind]
+    b = builder_for(kind)
+    g = b.geometry(k["spec"], k["load"], k.get("resolution", "test"))
+    model = SpecimenModel("synthetic", b, g, Runner(ldem, cache, 2), k["final"], kinds.STEPS, 2400.0)
+    shape, pname, pval = SHAPES.get(effect, ({}, None, None))
+    c = model.direct(kinds.E_TRUE, kinds.F_T_TRUE, kinds.G_F_TRUE, shape)
+    x = c.channels[k["x"][0]]
+    factor = b.ordinate_factor(k["y"][0], g) if hasattr(b, "ordinate_factor") else 1.0
+    load = c.load
+    first_drop = k.get("record") == "first_drop"
+    ip = (next(i for i in range(1, len(load) - 1) if load[i + 1] < 0.98 * load[i]) if first_drop
+          else int(np.argmax(load)))
+    if effect == "compliance":
+        pname, pval = "compliance_m_per_N", 0.5 * x[ip] / load[ip]
+        x0 = 0.1 * x[ip]
+        xg = np.concatenate([[x0], x + pval * load + x0])
+        lg = np.concatenate([[0.0], load])
+        ipg = ip + 1
+    else:
+        xg, lg, ipg = x, load, ip
+    end = 1.1 * xg[ipg] if first_drop else min(2 * xg[ipg], xg.max())
+    xs = np.linspace(end / kinds.POINTS, end, kinds.POINTS)
+    ys = metrics.model_at(xs, xg, lg) * factor
+    ys = ys + np.random.default_rng(7).normal(0.0, kinds.NOISE * float(np.max(ys)), kinds.POINTS)
+    kinds.write_dataset(folder, kind, xs, ys, "validation/loop_blind/run_trials.py", (0.7, 1.4), SPLITS[split])
+    return pname, pval
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("ldem")
+    ap.add_argument("--only", default="", help="comma-separated KIND:EFFECT:SPLIT")
+    ap.add_argument("--work", default=None, help="keep the datasets and reports here (default: a temporary folder)")
+    a = ap.parse_args()
+    trials = [tuple(t.split(":")) for t in a.only.split(",")] if a.only else TRIALS
+    work = a.work or tempfile.mkdtemp(prefix="ldem_loop_blind_")
+    rows = []
+    try:
+        for kind, effect, split in trials:
+            t0 = time.time()
+            folder = os.path.join(work, f"{kind}_{effect}_{split}")
+            pname, pval = make(folder, os.path.join(work, "truth"), a.ldem, kind, effect, split)
+            rep = run_loop(folder, a.ldem, os.path.join(folder, "out"), jobs=2, resolution="test",
+                           log=lambda *m: None)
+            sel = rep["selected_effects"]
+            got = None
+            if pname:
+                cand = next((c for c in rep["candidates"] if c["name"] == effect), {})
+                got = (cand.get("parameters") or {}).get(pname)
+            ok = (sel == [] if effect == "none" else sel == [effect])
+            rows.append((kind, effect, split, sel, rep["verdict"], pval, got, rep["error_before"], rep["error_after"],
+                         time.time() - t0, ok))
+            r = rows[-1]
+            param = ""
+            if pval is not None:
+                param = f"{pname} planted {pval:.4g} recovered " + ("-" if got is None else f"{got:.4g}")
+            print(f"{kind:17s} {effect:16s} {split:5s} selected {str(sel):20s} {param:50s} "
+                  f"error {r[7]:.4f} -> {r[8]:.4f}  {'right' if ok else 'WRONG'}  [{r[9]:.0f} s]", flush=True)
+    finally:
+        if not a.work:
+            shutil.rmtree(work, ignore_errors=True)
+    print(f"{sum(r[-1] for r in rows)} of {len(rows)} trials selected what was planted")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
