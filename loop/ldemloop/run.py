@@ -99,6 +99,9 @@ def _path_results(ds, problem, geoms, theta, effect, anchor):
     return out
 
 
+EXACT_RUN_S = 0.5   # mean wall time of a run [s] below which candidates use exact curves (see run_loop)
+
+
 def node_of(l_ch: float) -> float:
     """The l_ch grid node nearest to l_ch (simulate.LOG_LCH_STEP)."""
     return 10 ** (round(math.log10(l_ch) / LOG_LCH_STEP) * LOG_LCH_STEP)
@@ -222,6 +225,7 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
         f"Lc = {', '.join(f'{s}: {g.spacing:.4g} m' for s, g in geoms.items())}")
 
     initial = _evaluate(problem, start, None)
+    runs_before_base = len(runner.log)   # (a --resolution auto probe ran on the test lattice before)
     base = problem.fit(None, starts=problem.base_starts())
     base_eval = _evaluate(problem, base["theta"], None)
     if base_eval is None:
@@ -234,6 +238,16 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
         f"({base['evaluations']} evaluations, {len(runner.log)} runs)")
 
     base_lch = problem.l_ch(base["theta"])
+    # Exact candidate curves when runs are cheap: the effect then enters by runs on the product grid of l_ch and
+    # its own parameters (simulate.SpecimenModel.curve with anchor None) instead of as an increment at an anchor
+    # node. The increment is first order in the l_ch the refit moves to, and misleads the refit when the base fit
+    # lands far from the truth (validation/loop_blind: a wedge-splitting test with ψ = 0.3 planted, base f_t
+    # +22 %: ψ = 0.87 found with the increment, 0.29999 exact). The product grid costs a few times the runs, so
+    # it is used only when the base fit's runs took under EXACT_RUN_S each on average.
+    runs_ok = [r["wall_s"] for r in runner.log[runs_before_base:] if r.get("status") == "ok"]
+    exact = bool(runs_ok) and float(np.mean(runs_ok)) < EXACT_RUN_S
+    if exact:
+        log(f"  candidates with exact curves (mean run {np.mean(runs_ok):.2f} s < {EXACT_RUN_S} s)")
     start_free = {p.name: p.start for p in mp.free}
     start_lch = problem.l_ch(start_free)
     chosen = [e for e in effects_mod.EFFECTS if only_effects is None or e.name in only_effects]
@@ -250,7 +264,9 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
             # is kept.
             f, anchor = None, None
             tried = []
-            for a0, st0 in ((node_of(base_lch), base["theta"]), (node_of(start_lch), start_free)):
+            if exact:
+                f = problem.fit(e, starts=[{**base["theta"], **e.neutral(ctx)}, {**start_free, **e.neutral(ctx)}])
+            for a0, st0 in (() if exact else ((node_of(base_lch), base["theta"]), (node_of(start_lch), start_free))):
                 if any(abs(math.log10(a0 / t)) < 1e-9 for t in tried):
                     continue
                 tried.append(a0)

@@ -22,8 +22,9 @@ set_tests_properties(loop/scaling PROPERTIES LABELS slow TIMEOUT 300)
 
 # The self-test: planted effects in synthetic data made with ldem, all 7 planted cases (no effect,
 # each of the five curve effects of the library, and self-weight, outside the library).  In CI
-# since the quasi-static solver keeps its factor across increments: 114 s alone on the 2-core
-# machine (2026-12-21), against ~25 min before, when CI ran only two of the cases.
+# since the quasi-static solver keeps its factor across increments: 313 s alone on the 2-core
+# machine (2026-12-21, with exact candidate curves on the cheap test lattice; 112 s with the
+# increments), against ~25 min before, when CI ran only two of the cases.
 add_test(NAME loop/selftest COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_selftest.py $<TARGET_FILE:ldem>)
 set_tests_properties(loop/selftest PROPERTIES LABELS slow TIMEOUT 1500)
 
