@@ -169,16 +169,20 @@ def write(out_dir, rep, obs, initial, before, after, sel, paths=None):
     L += ["", f"error at the dataset's starting values: {rep['error_initial']}", "",
           "## Fitted base parameters", "", f"known: {fmt_theta(rep['known'])}", "",
           f"fitted: {fmt_theta(rep['fitted_base'])} ({rep['fit_evaluations']} objective evaluations)", "",
-          "## Candidates", "", "| effect | available | parameters | score | held-out RMS | structured |",
-          "|---|---|---|---|---|---|",
+          "## Candidates", "",
+          "| effect | available | parameters | score | held-out RMS | structured | identified by the calibration part |",
+          "|---|---|---|---|---|---|---|",
           f"| none | yes | – | {rep['base_score']:.4f} | {rep['errors']['base']['held_out']} | "
-          f"{rep['metrics_before']['structured']} |"]
+          f"{rep['metrics_before']['structured']} | |"]
     for c in rep["candidates"]:
         if c.get("score") is None:
-            L.append(f"| {c['name']} | no: {c.get('reason', '')} | | | | |")
+            L.append(f"| {c['name']} | no: {c.get('reason', '')} | | | | | |")
         else:
+            gain = c.get("calibration_gain")
+            ident = "" if gain is None else (f"{'yes' if c.get('identified_by_calibration') else 'no'} "
+                                             f"(calibration RMS {100 * gain:.1f} % below the base model's)")
             L.append(f"| {c['name']} | yes | {fmt_theta(c['parameters']) if isinstance(c['parameters'], dict) else c['parameters']} "
-                     f"| {c['score']:.4f} | {c['rms_held_out']} | {c['structured']} |")
+                     f"| {c['score']:.4f} | {c['rms_held_out']} | {c['structured']} | {ident} |")
     L += ["", "## Residual structure (base model)", ""]
     for p in rep["metrics_before"]["observations"]:
         s = p["structure"]

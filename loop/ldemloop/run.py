@@ -100,6 +100,11 @@ def _path_results(ds, problem, geoms, theta, effect, anchor):
 
 
 EXACT_RUN_S = 0.5   # mean wall time of a run [s] below which candidates use exact curves (see run_loop)
+# An effect is "identified by the calibration part" when its refit lowers the calibration RMS below the base
+# model's by at least this share (base/candidate − 1): 5 %. With n ≈ 100 calibration points of 1 % noise the
+# fitted RMS itself scatters by ~1/√(2n) ≈ 7 % between noise draws; an added parameter that gains less than
+# that has found nothing the noise could not.
+IDENTIFIED_GAIN = 0.05
 
 
 def node_of(l_ch: float) -> float:
@@ -282,6 +287,7 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
         k = len(e.params(ctx))
         _, eff = problem.split(f["theta"], e)
         return {"name": e.name, "available": True, "signature": e.signature, "added_parameters": k,
+
                 "parameters": e.describe(eff), "raw_parameters": eff,
                 "base_parameters": {p.name: f["theta"][p.name] for p in mp.free}, "_theta": f["theta"],
                 "rms_calibration": ev["rms_calibration"], "rms_held_out": ev["rms_held_out"],
@@ -303,10 +309,25 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
         base_eval = _evaluate(problem, base["theta"], None)
         base_score = selection.score(base_eval[f"rms_{score_part}"], 0)
         log(f"  base fit improved from the {base['improved_by']} refit: {report.fmt_theta(base['theta'])}")
+    # Does the calibration part determine a candidate's parameters? Its refit's calibration RMS against the base
+    # model's (both fitted on the same points): an effect that lowers it by less than IDENTIFIED_GAIN was fitted on
+    # nothing the base model could not already match (e.g. a softening shape on a rising branch: its parameters
+    # then trade against f_t and are arbitrary). Reported, not used by the selection: the held-out score still
+    # says what the effect predicts.
+    base_cal = base_eval["rms_calibration"]
+    for c in cands:
+        cal = c.get("rms_calibration")
+        if c.get("score") is not None and cal and base_cal and math.isfinite(cal) and math.isfinite(base_cal):
+            c["calibration_gain"] = base_cal / cal - 1.0
+            c["identified_by_calibration"] = bool(c["calibration_gain"] >= IDENTIFIED_GAIN)
     for c in cands:
         if c.get("score") is not None:
+            note = ""
+            if c.get("identified_by_calibration") is False:
+                note = (f"; not identified by the calibration part (calibration RMS {100 * c['calibration_gain']:.1f} % "
+                        f"below the base model's): its parameters are arbitrary")
             log(f"  {c['name']}: {report.fmt_theta(c['raw_parameters'])} score {c['score']:.4f} "
-                f"(base {base_score:.4f})")
+                f"(base {base_score:.4f}){note}")
         else:
             log(f"  {c['name']}: not available: {c.get('reason')}")
     sel = selection.choose(base_score, cands)
