@@ -219,6 +219,19 @@ struct BondLoop {
         add_virial(stress + kStressComponents * c, scale(-1.0, half), loads.force_j);
       }
     };
+    // Lane l of a lane group's loads scattered as bond b0 + l.
+    const auto scatter_lane = [&](std::size_t b0, std::size_t l, const BondLoadsT<L>& lv,
+                                  const std::array<L, 3>& separation)
+        __attribute__((always_inline)) {
+      BondLoads loads;
+      for (int e = 0; e < 3; ++e) {
+        loads.force_i[e] = lv.force_i[e][l];
+        loads.force_j[e] = lv.force_j[e][l];
+        loads.moment_i[e] = lv.moment_i[e][l];
+        loads.moment_j[e] = lv.moment_j[e][l];
+      }
+      scatter(b0 + l, loads, {separation[0][l], separation[1][l], separation[2][l]});
+    };
     const std::size_t first = begin[s], end = begin[s + 1];
     // The partner c is scattered in memory (within a Morton neighbourhood): fetch its
     // blocks a few bonds ahead, so their cache misses overlap the arithmetic of this bond.
@@ -294,14 +307,7 @@ struct BondLoop {
           }
           const BondLoadsT<L> lv = bond_loads_lanes<L>(k, action, rest);
           for (std::size_t l = 0; l < kLanes; ++l) {
-            BondLoads loads;
-            for (int e = 0; e < 3; ++e) {
-              loads.force_i[e] = lv.force_i[e][l];
-              loads.force_j[e] = lv.force_j[e][l];
-              loads.moment_i[e] = lv.moment_i[e][l];
-              loads.moment_j[e] = lv.moment_j[e][l];
-            }
-            scatter(b + l, loads, {separation[0][l], separation[1][l], separation[2][l]});
+            scatter_lane(b, l, lv, separation);
           }
           continue;
         }
@@ -326,15 +332,7 @@ struct BondLoop {
       action.twist_moment = make_lanes<L>([&](int l) { return r[l].twist_moment; });
       const BondLoadsT<L> lv = bond_loads_lanes<L>(k, action, rest);
       for (std::size_t l = 0; l < kLanes; ++l) {
-        if (!carries[l]) continue;
-        BondLoads loads;
-        for (int e = 0; e < 3; ++e) {
-          loads.force_i[e] = lv.force_i[e][l];
-          loads.force_j[e] = lv.force_j[e][l];
-          loads.moment_i[e] = lv.moment_i[e][l];
-          loads.moment_j[e] = lv.moment_j[e][l];
-        }
-        scatter(b + l, loads, {separation[0][l], separation[1][l], separation[2][l]});
+        if (carries[l]) scatter_lane(b, l, lv, separation);
       }
     }
     // The slab's last bonds, one at a time (the same operations as one lane).
@@ -1018,10 +1016,7 @@ void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offse
       const V3 d{x[j] - xi[0], y[j] - xi[1], z[j] - xi[2]};
       const double dist = std::sqrt(dot(d, d));
       overlap = rm.radius[i] + rm.radius[j] - dist;
-      if (overlap <= 0.0) {
-        if (commit) state_.contact_sx[c] = state_.contact_sy[c] = state_.contact_sz[c] = 0.0;
-        continue;
-      }
+      // overlap > 0: the screen above kept only the touching candidates (same operations)
       normal = scale(1.0 / dist, d);
       arm_i = rm.radius[i] - 0.5 * overlap;
       arm_j = rm.radius[j] - 0.5 * overlap;
@@ -1040,10 +1035,7 @@ void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offse
       normal = rm.walls[w].normal;
       const double s = dot(sub(xi, wall_pos[w]), normal);
       overlap = rm.radius[i] - s;
-      if (overlap <= 0.0) {
-        if (commit) state_.contact_sx[c] = state_.contact_sy[c] = state_.contact_sz[c] = 0.0;
-        continue;
-      }
+      // overlap > 0: the screen above kept only the touching candidates (same operations)
       arm_i = s;
       if (hertz) {
         law.normal_stiffness =
