@@ -6,9 +6,9 @@ computed by hand (tests/loop/test_metrics.py).
 Conventions: residual e = model − measured, on the measured abscissae; curve errors are normalised by the
 measured peak. The model is a parametric curve (x_m, y_m) in step order; `model_at` evaluates it at the
 measured x on its first monotonic branch (points where x goes back, a snap-back, are dropped), from the
-origin (0, 0) where the model starts and with its last value beyond its end. The fit and the scores compare
-`model_near`: the same, except that a snap-through of the model (a jump of the load within one increment) may
-sit anywhere within its increment and the neighbouring ones.
+origin (0, 0) where the model starts and with its last value beyond its end. The fits compare `model_at`; the
+scores compare `model_near`: the same, except that a snap-through of the model (a jump of the load within one
+increment) may sit anywhere within its increment and the neighbouring ones.
 """
 
 from __future__ import annotations
@@ -28,8 +28,9 @@ LAG1_STRUCTURED = 0.3
 PEAK_BAND = 0.9
 
 
-def model_at(x_obs, x_model, y_model):
-    """The model ordinate at the measured abscissae (see module docstring)."""
+def _monotone_branch(x_model, y_model):
+    """The model curve from the origin on its first monotonic branch: the points where x goes back (a snap-back)
+    are dropped."""
     xm = np.concatenate([[0.0], np.asarray(x_model, float)])
     ym = np.concatenate([[0.0], np.asarray(y_model, float)])
     keep = np.ones(len(xm), bool)
@@ -40,37 +41,34 @@ def model_at(x_obs, x_model, y_model):
         else:
             keep[i] = False
     keep[0] = True
-    return np.interp(x_obs, xm[keep], ym[keep])
+    return xm[keep], ym[keep]
+
+
+def model_at(x_obs, x_model, y_model):
+    """The model ordinate at the measured abscissae (see module docstring)."""
+    xm, ym = _monotone_branch(x_model, y_model)
+    return np.interp(x_obs, xm, ym)
 
 
 # A snap-through of the model: a segment of its (monotonic) curve whose ordinate falls by more than SNAP_DROP of the
 # model's peak in one control increment. A lattice with few bars across its ligament drops its load in such jumps
 # (tens of percent of the peak at the `test` and `coarse` lattices); where in its increment the jump happens is not
-# resolved, so a drop a fraction of an increment early or late is not a misfit. 5 %: far above the 1 % noise of the
-# synthetic tests and the step-to-step change of a smooth curve at the loop's 150 increments (≲ 2 % of the peak),
-# far below the drops (15–60 % measured on the wedge-splitting and beam test lattices).
+# resolved, so a drop a fraction of an increment early or late is not a misfit. 5 %: 5× the 1 % noise of the
+# synthetic tests, and only drops count (a rising branch never snaps); far below the drops it is meant for (55 % and
+# 24 % of the peak on the wedge-splitting test lattice of validation/loop_blind).
 SNAP_DROP = 0.05
 
 
 def model_near(x_obs, y_obs, x_model, y_model):
     """The model ordinate compared with each measured point: `model_at`, except within one increment of a
-    snap-through (a drop of more than SNAP_DROP of the peak in one increment), where it is the value of the model closest to the measured one over the snap's
-    increment and the increments on either side of it (the model's values there span the interval between
-    their smallest and largest vertex: the curve is continuous and piecewise linear)."""
+    snap-through (a drop of more than SNAP_DROP of the peak in one increment), where it is the value of the model
+    closest to the measured one over the snap's increment and the increments on either side of it (the model's
+    values there span the interval between their smallest and largest vertex: the curve is continuous and
+    piecewise linear)."""
     x_obs = np.asarray(x_obs, float)
     y_obs = np.asarray(y_obs, float)
-    y = model_at(x_obs, x_model, y_model)
-    xm = np.concatenate([[0.0], np.asarray(x_model, float)])
-    ym = np.concatenate([[0.0], np.asarray(y_model, float)])
-    keep = np.ones(len(xm), bool)
-    run_max = -np.inf
-    for i, v in enumerate(xm):
-        if v > run_max:
-            run_max = v
-        else:
-            keep[i] = False
-    keep[0] = True
-    xm, ym = xm[keep], ym[keep]
+    xm, ym = _monotone_branch(x_model, y_model)
+    y = np.interp(x_obs, xm, ym)
     if len(xm) < 2:
         return y
     peak = float(np.max(np.abs(ym)))

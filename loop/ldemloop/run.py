@@ -101,9 +101,8 @@ def _path_results(ds, problem, geoms, theta, effect, anchor):
 
 EXACT_RUN_S = 0.5   # mean wall time of a run [s] below which candidates use exact curves (see run_loop)
 # An effect is "identified by the calibration part" when its refit lowers the calibration RMS below the base
-# model's by at least this share (base/candidate − 1): 5 %. With n ≈ 100 calibration points of 1 % noise the
-# fitted RMS itself scatters by ~1/√(2n) ≈ 7 % between noise draws; an added parameter that gains less than
-# that has found nothing the noise could not.
+# model's by at least this share (base/candidate − 1): 5 %, of the order of the ~1/√(2n) ≈ 7 % by which the fitted
+# RMS of n ≈ 100 calibration points scatters between noise draws: a smaller gain is within that scatter.
 IDENTIFIED_GAIN = 0.05
 
 
@@ -268,16 +267,17 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
             # brittleness); each refit starts with the effect switched off; the lower calibration objective
             # is kept.
             f, anchor = None, None
-            tried = []
-            if exact:
+            if exact:   # exact curves: one refit from both starting points, no anchor
                 f = problem.fit(e, starts=[{**base["theta"], **e.neutral(ctx)}, {**start_free, **e.neutral(ctx)}])
-            for a0, st0 in (() if exact else ((node_of(base_lch), base["theta"]), (node_of(start_lch), start_free))):
-                if any(abs(math.log10(a0 / t)) < 1e-9 for t in tried):
-                    continue
-                tried.append(a0)
-                fa, aa = _refit_anchored(problem, e, ctx, a0, [{**st0, **e.neutral(ctx)}])
-                if f is None or fa["objective"] < f["objective"]:
-                    f, anchor = fa, aa
+            else:
+                tried = []
+                for a0, st0 in ((node_of(base_lch), base["theta"]), (node_of(start_lch), start_free)):
+                    if any(abs(math.log10(a0 / t)) < 1e-9 for t in tried):
+                        continue
+                    tried.append(a0)
+                    fa, aa = _refit_anchored(problem, e, ctx, a0, [{**st0, **e.neutral(ctx)}])
+                    if f is None or fa["objective"] < f["objective"]:
+                        f, anchor = fa, aa
         except FeatureMissing as fm:
             return {"name": e.name, "available": False, "signature": e.signature,
                     "reason": f"this ldem binary lacks the feature: {fm}"}
@@ -287,7 +287,6 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
         k = len(e.params(ctx))
         _, eff = problem.split(f["theta"], e)
         return {"name": e.name, "available": True, "signature": e.signature, "added_parameters": k,
-
                 "parameters": e.describe(eff), "raw_parameters": eff,
                 "base_parameters": {p.name: f["theta"][p.name] for p in mp.free}, "_theta": f["theta"],
                 "rms_calibration": ev["rms_calibration"], "rms_held_out": ev["rms_held_out"],
