@@ -38,12 +38,14 @@ std::uint64_t pair_key(std::uint32_t i, std::uint32_t j) {
   return (static_cast<std::uint64_t>(i) << 32) | j;
 }
 
-// The bond loop's lane vectors: 2 bonds at once (SSE2) or 4 (AVX, run-time dispatch below).
-// Element-wise arithmetic on them is the scalar arithmetic per lane.
+// The bond loop's lane vectors: 2 bonds at once (SSE2), 4 (AVX) or 8 (AVX-512F), chosen at run
+// time below.  Element-wise arithmetic on them is the scalar arithmetic per lane.
 using Lanes2 = double __attribute__((vector_size(16)));
 using Mask2 = long long __attribute__((vector_size(16)));
 using Lanes4 = double __attribute__((vector_size(32)));
 using Mask4 = long long __attribute__((vector_size(32)));
+using Lanes8 = double __attribute__((vector_size(64)));
+using Mask8 = long long __attribute__((vector_size(64)));
 template <class L>
 struct LaneTraits;
 template <>
@@ -56,10 +58,17 @@ struct LaneTraits<Lanes4> {
   static constexpr int count = 4;
   using Mask = Mask4;
 };
+template <>
+struct LaneTraits<Lanes8> {
+  static constexpr int count = 8;
+  using Mask = Mask8;
+};
 // The lanes {f(0), f(1), …}.
 template <class L, class F>
 [[gnu::always_inline]] inline L make_lanes(F f) {
-  if constexpr (LaneTraits<L>::count == 4) {
+  if constexpr (LaneTraits<L>::count == 8) {
+    return L{f(0), f(1), f(2), f(3), f(4), f(5), f(6), f(7)};
+  } else if constexpr (LaneTraits<L>::count == 4) {
     return L{f(0), f(1), f(2), f(3)};
   } else {
     return L{f(0), f(1)};
@@ -100,6 +109,8 @@ template <>
 struct LaneMath<Lanes2> : VectorLaneMath<Lanes2> {};
 template <>
 struct LaneMath<Lanes4> : VectorLaneMath<Lanes4> {};
+template <>
+struct LaneMath<Lanes8> : VectorLaneMath<Lanes8> {};
 
 namespace {
 
@@ -352,30 +363,54 @@ struct BondLoop {
   }
 };
 
-// One slab with 2 lanes (SSE2, every x86-64) or with 4 (AVX: this function alone is compiled for
-// it, and called only when the CPU has it).  The same bits either way (LaneMath above).
+// One slab with 2 lanes (SSE2, every x86-64), 4 (AVX) or 8 (AVX-512F): each wider function alone
+// is compiled for its instruction set, and called only when the CPU has it.  The same bits
+// whichever runs (LaneMath above).
 template <bool kEnergy, bool kCommit>
 SlabSums bond_slab_sse2(const BondLoop& loop, std::size_t s) {
   return loop.run_slab<kEnergy, kCommit, Lanes2>(s);
 }
+enum class LaneSet { sse2, avx, avx512 };
 #if defined(__x86_64__) || defined(__i386__)
 template <bool kEnergy, bool kCommit>
 __attribute__((target("avx"))) SlabSums bond_slab_avx(const BondLoop& loop, std::size_t s) {
   return loop.run_slab<kEnergy, kCommit, Lanes4>(s);
 }
-bool use_avx_lanes() {
-  static const bool avx = __builtin_cpu_supports("avx");
-  return avx;
+template <bool kEnergy, bool kCommit>
+__attribute__((target("avx512f"))) SlabSums bond_slab_avx512(const BondLoop& loop, std::size_t s) {
+  return loop.run_slab<kEnergy, kCommit, Lanes8>(s);
+}
+LaneSet lane_set() {
+  static const LaneSet set = __builtin_cpu_supports("avx512f") ? LaneSet::avx512
+                             : __builtin_cpu_supports("avx")   ? LaneSet::avx
+                                                               : LaneSet::sse2;
+  return set;
 }
 #else
 template <bool kEnergy, bool kCommit>
 SlabSums bond_slab_avx(const BondLoop& loop, std::size_t s) {
   return loop.run_slab<kEnergy, kCommit, Lanes2>(s);
 }
-bool use_avx_lanes() {
-  return false;
+template <bool kEnergy, bool kCommit>
+SlabSums bond_slab_avx512(const BondLoop& loop, std::size_t s) {
+  return loop.run_slab<kEnergy, kCommit, Lanes2>(s);
+}
+LaneSet lane_set() {
+  return LaneSet::sse2;
 }
 #endif
+template <bool kEnergy, bool kCommit>
+SlabSums bond_slab(const BondLoop& loop, std::size_t s) {
+  switch (lane_set()) {
+    case LaneSet::avx512:
+      return bond_slab_avx512<kEnergy, kCommit>(loop, s);
+    case LaneSet::avx:
+      return bond_slab_avx<kEnergy, kCommit>(loop, s);
+    case LaneSet::sse2:
+      break;
+  }
+  return bond_slab_sse2<kEnergy, kCommit>(loop, s);
+}
 
 }  // namespace
 
@@ -856,8 +891,7 @@ void Simulation::bond_forces() {
       for (std::size_t t = tid; t < parts; t += nt)
         for (std::size_t m = split[t]; m < split[t + 1]; ++m) {
           const std::size_t s = colour + 2 * m;
-          const SlabSums sums = use_avx_lanes() ? bond_slab_avx<kEnergy, kCommit>(loop, s)
-                                                : bond_slab_sse2<kEnergy, kCommit>(loop, s);
+          const SlabSums sums = bond_slab<kEnergy, kCommit>(loop, s);
           const double work = sums.work;
           const std::size_t breaks = sums.breaks;
           if constexpr (kCommit) {
