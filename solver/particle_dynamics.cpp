@@ -1135,10 +1135,10 @@ void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offse
 
 // ω_{n+1/2} from the moments (same damping as the translations), the ledger's products, and on
 // commit the exponential-map update of the orientations.
-void Simulation::advance_rotations(bool /*record*/, bool commit) {
+void Simulation::advance_rotation_block(std::size_t blk, std::size_t lo, std::size_t hi,
+                                        bool commit) {
   const RotationalModel& rm = *rot_;
   ParticleRun& p = *prun_;
-  const std::size_t n = net_.nodes.size();
   const double dt = dt_, c = settings_.damping;
   const double keep = 1.0 - 0.5 * c * dt, inv_gain = 1.0 / (1.0 + 0.5 * c * dt);
   const bool planar = rm.dimension == 2;
@@ -1152,10 +1152,10 @@ void Simulation::advance_rotations(bool /*record*/, bool commit) {
   double* qx = state_.qx.data();
   double* qy = state_.qy.data();
   double* qz = state_.qz.data();
-  // Per particle and independent (the exponential map's cos/sin is most of the cost): in
-  // parallel.  The ledger's sums below stay one serial pass in node order, as before.
-#pragma omp parallel for num_threads(threads_) schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
+  // Independent per particle; run inside the node loop's blocks, so the rotations cost no
+  // parallel region of their own and no serial pass over the particles.
+  double old2 = 0.0, cross_sum = 0.0, new2 = 0.0;  // Σ I|ω−|², Σ I ω−·ω+, Σ I|ω+|²
+  for (std::size_t i = lo; i < hi; ++i) {
     const double s = dt * p.inv_inertia[i];
     const double nx = planar ? 0.0 : (keep * wx[i] + s * p.mx[i]) * inv_gain;
     const double ny = planar ? 0.0 : (keep * wy[i] + s * p.my[i]) * inv_gain;
@@ -1170,15 +1170,24 @@ void Simulation::advance_rotations(bool /*record*/, bool commit) {
       qy[i] = q.y;
       qz[i] = q.z;
     }
-  }
-  double old2 = 0.0, cross_sum = 0.0, new2 = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
     const double ox = wx[i], oy = wy[i], oz = wz[i];
-    const double nx = wnx[i], ny = wny[i], nz = wnz[i];
     const double inertia = rm.inertia[i];
     old2 += inertia * (ox * ox + oy * oy + oz * oz);
     cross_sum += inertia * (ox * nx + oy * ny + oz * nz);
     new2 += inertia * (nx * nx + ny * ny + nz * nz);
+  }
+  p.block_rot_old2[blk] = old2;
+  p.block_rot_cross[blk] = cross_sum;
+  p.block_rot_new2[blk] = new2;
+}
+
+void Simulation::sum_rotation_blocks() {
+  ParticleRun& p = *prun_;
+  double old2 = 0.0, cross_sum = 0.0, new2 = 0.0;
+  for (std::size_t blk = 0; blk < p.block_rot_old2.size(); ++blk) {
+    old2 += p.block_rot_old2[blk];
+    cross_sum += p.block_rot_cross[blk];
+    new2 += p.block_rot_new2[blk];
   }
   p.rot_old2 = old2;
   p.rot_cross = cross_sum;

@@ -60,6 +60,9 @@ struct ParticleRun {
   // increment; rotational velocity products Σ I|ω−|², Σ I ω−·ω+, Σ I|ω+|².
   double contact_energy = 0.0, friction_step = 0.0;
   double rot_old2 = 0.0, rot_cross = 0.0, rot_new2 = 0.0;
+  // The same products per block of the node loop (Simulation::advance_rotation_block), summed
+  // in block order: the same bits whatever the thread count.
+  std::vector<double> block_rot_old2, block_rot_cross, block_rot_new2;
   double shear = 0.0, bending = 0.0, twist = 0.0, modes = 0.0;
   // The sphere impactor (RotationalModel::impactor): its node (n − 1, or n when there is none),
   // the contact force the particles exert on it at the last evaluation, its start position and

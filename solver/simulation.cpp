@@ -147,6 +147,9 @@ Simulation::Simulation(const Network& net, SolverSettings settings,
   reading_.displacement.assign(motions_.size() + 3 * probes_.size(), 0.0);
   if (rot_) {
     setup_particles();
+    prun_->block_rot_old2.assign(blocks, 0.0);
+    prun_->block_rot_cross.assign(blocks, 0.0);
+    prun_->block_rot_new2.assign(blocks, 0.0);
     // One more "wall" column for the impactor (its force on the specimen, its travel).
     const std::size_t gauges = rot_->walls.size() + (rot_->impactor ? 1 : 0);
     reading_.wall_force.assign(gauges, 0.0);
@@ -467,7 +470,6 @@ bool Simulation::advance(bool record, bool commit) {
         ++k;
       }
     }
-    advance_rotations(record, commit);
   }
 
   // Gauge readings at t_n, before the positions move on to t_{n+1}.
@@ -534,6 +536,7 @@ bool Simulation::advance(bool record, bool commit) {
   const double* nx = vnx_.data();
   const double* ny = vny_.data();
   const double* nz = vnz_.data();
+  const bool rotating = rot_ != nullptr;
 #pragma omp parallel for num_threads(threads_) schedule(static)
   for (std::size_t blk = 0; blk < blocks; ++blk) {
     const std::size_t lo = blk * kBlock, hi = std::min(n, lo + kBlock);
@@ -554,7 +557,9 @@ bool Simulation::advance(bool record, bool commit) {
     block_kinetic_[blk] = cross;
     block_new2_[blk] = new2;
     block_bad_[blk] = bad;
+    if (rotating) advance_rotation_block(blk, lo, hi, commit);
   }
+  if (rotating) sum_rotation_blocks();
   double old2 = 0.0, cross = 0.0, new2 = 0.0;
   bool bad = false;
   for (std::size_t blk = 0; blk < blocks; ++blk) {

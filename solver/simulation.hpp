@@ -121,7 +121,10 @@ class Simulation {
   void contact_forces(bool energy, bool commit, std::size_t wall_offset);
   void rebuild_neighbours();
   void partition_bond_work(int threads);
-  void advance_rotations(bool record, bool commit);
+  // Spins and orientations of nodes [lo, hi), block blk of the node loop, and their ledger
+  // products; sum_rotation_blocks adds the blocks' products in block order.
+  void advance_rotation_block(std::size_t blk, std::size_t lo, std::size_t hi, bool commit);
+  void sum_rotation_blocks();
   // Virial stress and the stress criterion (particle_stress.cpp).
   void setup_particle_stress();
   void finish_particle_stress(bool commit);
