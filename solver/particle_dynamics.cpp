@@ -1135,50 +1135,163 @@ void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offse
 
 // ω_{n+1/2} from the moments (same damping as the translations), the ledger's products, and on
 // commit the exponential-map update of the orientations.
+namespace {
+
+// What advance_rotation_block reads and writes, handed to one copy of its loop per lane set
+// (as BondLoop is).  Per particle: ω_{n+1/2} from the moments (central difference with mass-
+// proportional damping), on commit q ← exp(½ ω Δt) ⊗ q (particles/rotation.hpp), and the ledger
+// products I|ω−|², I ω−·ω+, I|ω+|² added in node order.
+struct RotationLoop {
+  const double *wx, *wy, *wz, *mx, *my, *mz, *inv_inertia, *inertia;
+  double *wnx, *wny, *wnz, *qw, *qx, *qy, *qz;
+  double dt, keep, inv_gain;
+  bool planar, commit;
+
+  template <class L>
+  [[gnu::always_inline]] std::array<double, 3> run(std::size_t lo, std::size_t hi) const {
+    double old2 = 0.0, cross_sum = 0.0, new2 = 0.0;
+    const auto one = [&](std::size_t i) __attribute__((always_inline)) {
+      const double s = dt * inv_inertia[i];
+      const double nx = planar ? 0.0 : (keep * wx[i] + s * mx[i]) * inv_gain;
+      const double ny = planar ? 0.0 : (keep * wy[i] + s * my[i]) * inv_gain;
+      const double nz = (keep * wz[i] + s * mz[i]) * inv_gain;
+      wnx[i] = nx;
+      wny[i] = ny;
+      wnz[i] = nz;
+      if (commit) {
+        const Quaternion q = advance_orientation({qw[i], qx[i], qy[i], qz[i]}, {nx, ny, nz}, dt);
+        qw[i] = q.w;
+        qx[i] = q.x;
+        qy[i] = q.y;
+        qz[i] = q.z;
+      }
+      const double ox = wx[i], oy = wy[i], oz = wz[i];
+      old2 += inertia[i] * (ox * ox + oy * oy + oz * oz);
+      cross_sum += inertia[i] * (ox * nx + oy * ny + oz * nz);
+      new2 += inertia[i] * (nx * nx + ny * ny + nz * nz);
+    };
+    // Groups of consecutive particles, one per lane, with the scalar operations in the scalar
+    // order (the small-turn quaternion and the normalised product are the same templates as
+    // advance_orientation's): the same bits.  A group with a turn too large for the Taylor
+    // series takes the scalar update, particle by particle.
+    constexpr std::size_t kLanes = LaneTraits<L>::count;
+    const auto sqrt = [](L v) __attribute__((always_inline)) {
+      return LaneMath<L>::sqrt(v);
+    };
+    std::size_t i = lo;
+    for (; i + kLanes <= hi; i += kLanes) {
+      const auto col = [&](const double* c) __attribute__((always_inline)) {
+        return make_lanes<L>([&](int l) { return c[i + l]; });
+      };
+      const L s = dt * col(inv_inertia);
+      L nx{}, ny{};
+      if (!planar) {
+        nx = (keep * col(wx) + s * col(mx)) * inv_gain;
+        ny = (keep * col(wy) + s * col(my)) * inv_gain;
+      }
+      const L nz = (keep * col(wz) + s * col(mz)) * inv_gain;
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        wnx[i + l] = nx[l];
+        wny[i + l] = ny[l];
+        wnz[i + l] = nz[l];
+      }
+      if (commit) {
+        const L phi_x = nx * dt, phi_y = ny * dt, phi_z = nz * dt;
+        const L h = 0.5 * sqrt(phi_x * phi_x + phi_y * phi_y + phi_z * phi_z);
+        bool small = true;
+        for (std::size_t l = 0; l < kLanes; ++l) small &= h[l] < 1e-4;
+        if (small) {
+          const QuaternionLanes<L> q =
+              product_normalised<L>(small_turn_quaternion<L>(phi_x, phi_y, phi_z, h),
+                                    {col(qw), col(qx), col(qy), col(qz)}, sqrt);
+          for (std::size_t l = 0; l < kLanes; ++l) {
+            qw[i + l] = q.w[l];
+            qx[i + l] = q.x[l];
+            qy[i + l] = q.y[l];
+            qz[i + l] = q.z[l];
+          }
+        } else {
+          for (std::size_t l = 0; l < kLanes; ++l) {
+            const Quaternion q = advance_orientation({qw[i + l], qx[i + l], qy[i + l], qz[i + l]},
+                                                     {nx[l], ny[l], nz[l]}, dt);
+            qw[i + l] = q.w;
+            qx[i + l] = q.x;
+            qy[i + l] = q.y;
+            qz[i + l] = q.z;
+          }
+        }
+      }
+      const L ox = col(wx), oy = col(wy), oz = col(wz), inertia_l = col(inertia);
+      const L o2 = inertia_l * (ox * ox + oy * oy + oz * oz);
+      const L c2 = inertia_l * (ox * nx + oy * ny + oz * nz);
+      const L n2 = inertia_l * (nx * nx + ny * ny + nz * nz);
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        old2 += o2[l];
+        cross_sum += c2[l];
+        new2 += n2[l];
+      }
+    }
+    for (; i < hi; ++i) one(i);
+    return {old2, cross_sum, new2};
+  }
+};
+
+std::array<double, 3> rotation_run_sse2(const RotationLoop& loop, std::size_t lo, std::size_t hi) {
+  return loop.run<Lanes2>(lo, hi);
+}
+#if defined(__x86_64__) || defined(__i386__)
+__attribute__((target("avx"))) std::array<double, 3> rotation_run_avx(const RotationLoop& loop,
+                                                                      std::size_t lo,
+                                                                      std::size_t hi) {
+  return loop.run<Lanes4>(lo, hi);
+}
+__attribute__((target("avx512f"))) std::array<double, 3> rotation_run_avx512(
+    const RotationLoop& loop, std::size_t lo, std::size_t hi) {
+  return loop.run<Lanes8>(lo, hi);
+}
+#else
+std::array<double, 3> rotation_run_avx(const RotationLoop& loop, std::size_t lo, std::size_t hi) {
+  return loop.run<Lanes2>(lo, hi);
+}
+std::array<double, 3> rotation_run_avx512(const RotationLoop& loop, std::size_t lo,
+                                          std::size_t hi) {
+  return loop.run<Lanes2>(lo, hi);
+}
+#endif
+
+}  // namespace
+
 void Simulation::advance_rotation_block(std::size_t blk, std::size_t lo, std::size_t hi,
                                         bool commit) {
   const RotationalModel& rm = *rot_;
   ParticleRun& p = *prun_;
   const double dt = dt_, c = settings_.damping;
-  const double keep = 1.0 - 0.5 * c * dt, inv_gain = 1.0 / (1.0 + 0.5 * c * dt);
-  const bool planar = rm.dimension == 2;
-  const double* wx = state_.wx.data();
-  const double* wy = state_.wy.data();
-  const double* wz = state_.wz.data();
-  double* wnx = p.wnx.data();
-  double* wny = p.wny.data();
-  double* wnz = p.wnz.data();
-  double* qw = state_.qw.data();
-  double* qx = state_.qx.data();
-  double* qy = state_.qy.data();
-  double* qz = state_.qz.data();
   // Independent per particle; run inside the node loop's blocks, so the rotations cost no
   // parallel region of their own and no serial pass over the particles.
-  double old2 = 0.0, cross_sum = 0.0, new2 = 0.0;  // Σ I|ω−|², Σ I ω−·ω+, Σ I|ω+|²
-  for (std::size_t i = lo; i < hi; ++i) {
-    const double s = dt * p.inv_inertia[i];
-    const double nx = planar ? 0.0 : (keep * wx[i] + s * p.mx[i]) * inv_gain;
-    const double ny = planar ? 0.0 : (keep * wy[i] + s * p.my[i]) * inv_gain;
-    const double nz = (keep * wz[i] + s * p.mz[i]) * inv_gain;
-    wnx[i] = nx;
-    wny[i] = ny;
-    wnz[i] = nz;
-    if (commit) {
-      const Quaternion q = advance_orientation({qw[i], qx[i], qy[i], qz[i]}, {nx, ny, nz}, dt);
-      qw[i] = q.w;
-      qx[i] = q.x;
-      qy[i] = q.y;
-      qz[i] = q.z;
-    }
-    const double ox = wx[i], oy = wy[i], oz = wz[i];
-    const double inertia = rm.inertia[i];
-    old2 += inertia * (ox * ox + oy * oy + oz * oz);
-    cross_sum += inertia * (ox * nx + oy * ny + oz * nz);
-    new2 += inertia * (nx * nx + ny * ny + nz * nz);
+  const RotationLoop loop{state_.wx.data(),     state_.wy.data(),
+                          state_.wz.data(),     p.mx.data(),
+                          p.my.data(),          p.mz.data(),
+                          p.inv_inertia.data(), rm.inertia.data(),
+                          p.wnx.data(),         p.wny.data(),
+                          p.wnz.data(),         state_.qw.data(),
+                          state_.qx.data(),     state_.qy.data(),
+                          state_.qz.data(),     dt,
+                          1.0 - 0.5 * c * dt,   1.0 / (1.0 + 0.5 * c * dt),
+                          rm.dimension == 2,    commit};
+  std::array<double, 3> sums;
+  switch (lane_set()) {
+    case LaneSet::avx512:
+      sums = rotation_run_avx512(loop, lo, hi);
+      break;
+    case LaneSet::avx:
+      sums = rotation_run_avx(loop, lo, hi);
+      break;
+    default:
+      sums = rotation_run_sse2(loop, lo, hi);
   }
-  p.block_rot_old2[blk] = old2;
-  p.block_rot_cross[blk] = cross_sum;
-  p.block_rot_new2[blk] = new2;
+  p.block_rot_old2[blk] = sums[0];
+  p.block_rot_cross[blk] = sums[1];
+  p.block_rot_new2[blk] = sums[2];
 }
 
 void Simulation::sum_rotation_blocks() {
