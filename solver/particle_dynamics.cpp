@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "../constitutive/parallel_bond.hpp"
@@ -95,6 +96,71 @@ struct VectorLaneMath {
             reinterpret_cast<L>(along_z & one)};
   }
 };
+
+// The frames (R(q) row-major, then x, y, z: ParticleRun::kFrameStride = 12 doubles) of the
+// particles ids[0 … lanes−1], one particle per lane: rotation[e][l] = R_l[e], position[e][l].
+template <class L>
+[[gnu::always_inline]] inline void gather_frames(const double* frame, const std::uint32_t* ids,
+                                                 std::array<L, 9>& rotation,
+                                                 std::array<L, 3>& position) {
+  constexpr std::size_t kFrame = ParticleRun::kFrameStride;
+  for (int e = 0; e < 9; ++e) {
+    rotation[e] = make_lanes<L>([&](int l) { return frame[kFrame * ids[l] + e]; });
+  }
+  for (int e = 0; e < 3; ++e) {
+    position[e] = make_lanes<L>([&](int l) { return frame[kFrame * ids[l] + 9 + e]; });
+  }
+}
+// 8 lanes: each frame read as one vector of 8 and one of 4 (two loads instead of twelve), then
+// transposed by shuffles (unpack, then 128- and 256-bit halves): an element-wise gather of 8
+// built each lane vector from 8 masked broadcasts.  Only data moves: the same bits.
+template <>
+[[gnu::always_inline]] inline void gather_frames<Lanes8>(const double* frame,
+                                                         const std::uint32_t* ids,
+                                                         std::array<Lanes8, 9>& rotation,
+                                                         std::array<Lanes8, 3>& position) {
+  constexpr std::size_t kFrame = ParticleRun::kFrameStride;
+  Lanes8 row[8];
+  Lanes4 tail[8];
+  for (int l = 0; l < 8; ++l) {
+    const double* f = frame + kFrame * ids[l];
+    std::memcpy(&row[l], f, sizeof(Lanes8));
+    std::memcpy(&tail[l], f + 8, sizeof(Lanes4));
+  }
+  // 8 × 8: elements 0–7 of the frames.
+  Lanes8 t[8], u[8];
+  for (int r = 0; r < 8; r += 2) {
+    t[r] = __builtin_shufflevector(row[r], row[r + 1], 0, 8, 2, 10, 4, 12, 6, 14);
+    t[r + 1] = __builtin_shufflevector(row[r], row[r + 1], 1, 9, 3, 11, 5, 13, 7, 15);
+  }
+  // u[4h + 0] = elements 0 and 4 of rows 4h … 4h+3, u[4h + 1] = 1 and 5, u[4h + 2] = 2 and 6,
+  // u[4h + 3] = 3 and 7.
+  for (int h = 0; h < 8; h += 4) {
+    u[h + 0] = __builtin_shufflevector(t[h], t[h + 2], 0, 1, 8, 9, 4, 5, 12, 13);
+    u[h + 2] = __builtin_shufflevector(t[h], t[h + 2], 2, 3, 10, 11, 6, 7, 14, 15);
+    u[h + 1] = __builtin_shufflevector(t[h + 1], t[h + 3], 0, 1, 8, 9, 4, 5, 12, 13);
+    u[h + 3] = __builtin_shufflevector(t[h + 1], t[h + 3], 2, 3, 10, 11, 6, 7, 14, 15);
+  }
+  for (int e = 0; e < 4; ++e) {
+    rotation[e] = __builtin_shufflevector(u[e], u[4 + e], 0, 1, 2, 3, 8, 9, 10, 11);
+    rotation[4 + e] = __builtin_shufflevector(u[e], u[4 + e], 4, 5, 6, 7, 12, 13, 14, 15);
+  }
+  // 8 × 4: elements 8–11 (R[8], x, y, z).
+  Lanes8 pair[4], q[4];
+  for (int r = 0; r < 4; ++r) {
+    pair[r] = __builtin_shufflevector(tail[2 * r], tail[2 * r + 1], 0, 1, 2, 3, 4, 5, 6, 7);
+  }
+  // q[2h] = elements 0 and 1 of rows 4h … 4h+3 (of the tails), q[2h + 1] = elements 2 and 3.
+  for (int h = 0; h < 2; ++h) {
+    q[2 * h] = __builtin_shufflevector(pair[2 * h], pair[2 * h + 1], 0, 4, 8, 12, 1, 5, 9, 13);
+    q[2 * h + 1] =
+        __builtin_shufflevector(pair[2 * h], pair[2 * h + 1], 2, 6, 10, 14, 3, 7, 11, 15);
+  }
+  rotation[8] = __builtin_shufflevector(q[0], q[2], 0, 1, 2, 3, 8, 9, 10, 11);
+  position[0] = __builtin_shufflevector(q[0], q[2], 4, 5, 6, 7, 12, 13, 14, 15);
+  position[1] = __builtin_shufflevector(q[1], q[3], 0, 1, 2, 3, 8, 9, 10, 11);
+  position[2] = __builtin_shufflevector(q[1], q[3], 4, 5, 6, 7, 12, 13, 14, 15);
+}
 
 // Sums of one slab of the bond loop.
 struct SlabSums {
@@ -262,21 +328,11 @@ struct BondLoop {
     std::size_t b = first;
     for (; b + kLanes <= end; b += kLanes) {
       for (std::size_t l = 0; l < kLanes; ++l) prefetch(b + l + kPrefetchAhead);
-      const double* frame_a[kLanes];
-      const double* frame_c[kLanes];
-      for (std::size_t l = 0; l < kLanes; ++l) {
-        frame_a[l] = frame + kFrame * na[b + l];
-        frame_c[l] = frame + kFrame * nb[b + l];
-      }
-      std::array<L, 3> separation;
       std::array<L, 9> rot_a, rot_c;
-      for (int e = 0; e < 3; ++e) {
-        separation[e] = make_lanes<L>([&](int l) { return frame_c[l][9 + e] - frame_a[l][9 + e]; });
-      }
-      for (int e = 0; e < 9; ++e) {
-        rot_a[e] = make_lanes<L>([&](int l) { return frame_a[l][e]; });
-        rot_c[e] = make_lanes<L>([&](int l) { return frame_c[l][e]; });
-      }
+      std::array<L, 3> pos_a, pos_c, separation;
+      gather_frames<L>(frame, na + b, rot_a, pos_a);
+      gather_frames<L>(frame, nb + b, rot_c, pos_c);
+      for (int e = 0; e < 3; ++e) separation[e] = pos_c[e] - pos_a[e];
       const auto bond_lanes = [&](const double* column) {
         return make_lanes<L>([&](int l) { return column[b + l]; });
       };
