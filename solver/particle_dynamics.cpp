@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 
 #include "../constitutive/parallel_bond.hpp"
@@ -792,6 +793,23 @@ void Simulation::rebuild_neighbours() {
   state_.contact_sz.swap(sz);
   p.contacts.swap(list);
   p.live_breaks = ParticleRun::kStale;
+  // A pair of particles at gap g at the build, each moved by at most δ since, is at a gap of at
+  // least g − 2δ (triangle inequality): it cannot touch while g > 2δ.  The margin, 1e-9 of the
+  // radii, is far above the round-off of the computed gaps (~1e-16 of the distances).  Only a
+  // pair whose spring is 0 now may be skipped: a skipped pair's spring then stays 0, as the
+  // screen would keep it (a pair that touched since the build had g ≤ 2δ then, and δ only
+  // grows).  Walls are always screened.
+  p.screen_gap.assign(p.contacts.size(), -std::numeric_limits<double>::infinity());
+  for (std::size_t k = 0; k < p.contacts.size(); ++k) {
+    const ParticleContact& c = p.contacts[k];
+    if (c.wall || state_.contact_sx[k] != 0.0 || state_.contact_sy[k] != 0.0 ||
+        state_.contact_sz[k] != 0.0)
+      continue;
+    const double dx = x[c.j] - x[c.i], dy = y[c.j] - y[c.i], dz = z[c.j] - z[c.i];
+    const double radii = rm.radius[c.i] + rm.radius[c.j];
+    p.screen_gap[k] = std::sqrt(dx * dx + dy * dy + dz * dz) - radii - 1e-9 * radii;
+  }
+  p.moved_since_build = 0.0;
   p.build_x = state_.x;
   p.build_y = state_.y;
   p.build_z = state_.z;
@@ -1074,9 +1092,15 @@ void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offse
   const std::uint32_t* live_index = p.live.data();
   const V3* walls_at = wall_pos.data();
   const RigidWall* walls = rm.walls.data();
+  const double* screen_gap = p.screen_gap.data();
+  const double reach = 2.0 * p.moved_since_build;
 #pragma omp parallel for num_threads(threads_) schedule(static)
   for (std::size_t k = 0; k < live; ++k) {
     const std::uint32_t c = live_index[k];
+    if (screen_gap[c] > reach) {  // apart since the build (rebuild_neighbours): spring is 0
+      touching[k] = 0;
+      continue;
+    }
     const ParticleContact& ct = contacts[c];
     const std::uint32_t i = ct.i;
     double overlap;

@@ -53,7 +53,13 @@ struct ParticleRun {
   std::vector<std::uint32_t> owned;
   std::vector<std::size_t> owned_begin;
   std::vector<double> build_x, build_y, build_z;  // positions at the last list build
-  std::vector<double> build_wall_travel;          // ∫ramp of each wall at the last build
+  // The largest displacement of any particle from its build position seen at any step since
+  // the build (Simulation::advance's skin check), and per candidate (aligned with `contacts`)
+  // its gap at the build less a margin, or −∞: a pair whose gap exceeds twice that displacement
+  // has not touched since the build, so contact_forces skips it (see there).
+  double moved_since_build = 0.0;
+  std::vector<double> screen_gap;
+  std::vector<double> build_wall_travel;  // ∫ramp of each wall at the last build
   double max_radius = 0.0, skin = 0.0;
   std::size_t builds = 0, active = 0;
   // Of the last force evaluation: contact energy and the friction work of this step's

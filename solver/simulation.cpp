@@ -354,7 +354,11 @@ bool Simulation::advance(bool record, bool commit) {
         wall_moved = std::max(wall_moved, speed * std::abs(travel - p.build_wall_travel[w]));
       }
       const double moved = std::sqrt(moved2);
-      if (2.0 * moved >= p.skin || moved + wall_moved >= p.skin) rebuild_neighbours();
+      if (2.0 * moved >= p.skin || moved + wall_moved >= p.skin) {
+        rebuild_neighbours();
+      } else {
+        prun_->moved_since_build = std::max(p.moved_since_build, moved);
+      }
     }
     if (commit) {
       if (record) {
