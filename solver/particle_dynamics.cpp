@@ -810,6 +810,7 @@ void Simulation::rebuild_neighbours() {
     p.screen_gap[k] = std::sqrt(dx * dx + dy * dy + dz * dz) - radii - 1e-9 * radii;
   }
   p.moved_since_build = 0.0;
+  p.moved2 = 0.0;  // the positions are the build's
   p.build_x = state_.x;
   p.build_y = state_.y;
   p.build_z = state_.z;
@@ -1372,6 +1373,22 @@ void Simulation::advance_rotation_block(std::size_t blk, std::size_t lo, std::si
   p.block_rot_old2[blk] = sums[0];
   p.block_rot_cross[blk] = sums[1];
   p.block_rot_new2[blk] = sums[2];
+}
+
+void Simulation::track_displacement_block(std::size_t blk, std::size_t lo, std::size_t hi) {
+  ParticleRun& p = *prun_;
+  const double* px = state_.x.data();
+  const double* py = state_.y.data();
+  const double* pz = state_.z.data();
+  const double* bx = p.build_x.data();
+  const double* by = p.build_y.data();
+  const double* bz = p.build_z.data();
+  double moved2 = 0.0;
+  for (std::size_t i = lo; i < hi; ++i) {
+    const double dx = px[i] - bx[i], dy = py[i] - by[i], dz = pz[i] - bz[i];
+    moved2 = std::max(moved2, dx * dx + dy * dy + dz * dz);
+  }
+  p.block_moved2[blk] = moved2;
 }
 
 void Simulation::sum_rotation_blocks() {

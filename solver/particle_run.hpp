@@ -59,6 +59,11 @@ struct ParticleRun {
   // has not touched since the build, so contact_forces skips it (see there).
   double moved_since_build = 0.0;
   std::vector<double> screen_gap;
+  // max_i |x_i − build_i|² at the current positions: 0 at a build, then taken per block of the
+  // node loop as it moves the particles (Simulation::track_displacement_block), so the skin
+  // check reads no positions of its own.
+  double moved2 = 0.0;
+  std::vector<double> block_moved2;
   std::vector<double> build_wall_travel;  // ∫ramp of each wall at the last build
   double max_radius = 0.0, skin = 0.0;
   std::size_t builds = 0, active = 0;

@@ -150,6 +150,7 @@ Simulation::Simulation(const Network& net, SolverSettings settings,
     prun_->block_rot_old2.assign(blocks, 0.0);
     prun_->block_rot_cross.assign(blocks, 0.0);
     prun_->block_rot_new2.assign(blocks, 0.0);
+    prun_->block_moved2.assign(blocks, 0.0);
     // One more "wall" column for the impactor (its force on the specimen, its travel).
     const std::size_t gauges = rot_->walls.size() + (rot_->impactor ? 1 : 0);
     reading_.wall_force.assign(gauges, 0.0);
@@ -332,18 +333,7 @@ bool Simulation::advance(bool record, bool commit) {
       // The list holds every touching pair while no particle has moved half the skin (and no
       // wall the rest of it) since it was built.
       const ParticleRun& p = *prun_;
-      const double* px = state_.x.data();
-      const double* py = state_.y.data();
-      const double* pz = state_.z.data();
-      const double* bx = p.build_x.data();
-      const double* by = p.build_y.data();
-      const double* bz = p.build_z.data();
-      double moved2 = 0.0;  // a maximum: the same whatever the order, so in parallel
-#pragma omp parallel for num_threads(threads_) schedule(static) reduction(max : moved2)
-      for (std::size_t i = 0; i < n; ++i) {
-        const double dx = px[i] - bx[i], dy = py[i] - by[i], dz = pz[i] - bz[i];
-        moved2 = std::max(moved2, dx * dx + dy * dy + dz * dz);
-      }
+      const double moved2 = p.moved2;  // at the current positions (track_displacement_block)
       double wall_moved = 0.0;
       for (std::size_t w = 0; w < rot_->walls.size(); ++w) {
         const RigidWall& wall = rot_->walls[w];
@@ -541,6 +531,7 @@ bool Simulation::advance(bool record, bool commit) {
   const double* ny = vny_.data();
   const double* nz = vnz_.data();
   const bool rotating = rot_ != nullptr;
+  const bool tracking = rotating && rot_->contacts;  // the neighbour list's skin check
 #pragma omp parallel for num_threads(threads_) schedule(static)
   for (std::size_t blk = 0; blk < blocks; ++blk) {
     const std::size_t lo = blk * kBlock, hi = std::min(n, lo + kBlock);
@@ -562,8 +553,16 @@ bool Simulation::advance(bool record, bool commit) {
     block_new2_[blk] = new2;
     block_bad_[blk] = bad;
     if (rotating) advance_rotation_block(blk, lo, hi, commit);
+    if (tracking && commit) track_displacement_block(blk, lo, hi);
   }
   if (rotating) sum_rotation_blocks();
+  if (tracking && commit) {
+    // A maximum: the same whatever the order of the blocks.
+    double moved2 = 0.0;
+    for (std::size_t blk = 0; blk < blocks; ++blk)
+      moved2 = std::max(moved2, prun_->block_moved2[blk]);
+    prun_->moved2 = moved2;
+  }
   double old2 = 0.0, cross = 0.0, new2 = 0.0;
   bool bad = false;
   for (std::size_t blk = 0; blk < blocks; ++blk) {

@@ -125,6 +125,9 @@ class Simulation {
   // products; sum_rotation_blocks adds the blocks' products in block order.
   void advance_rotation_block(std::size_t blk, std::size_t lo, std::size_t hi, bool commit);
   void sum_rotation_blocks();
+  // The largest squared displacement from the list build of nodes [lo, hi) (block blk), after
+  // the node loop moved them; ParticleRun::moved2 is the largest of the blocks'.
+  void track_displacement_block(std::size_t blk, std::size_t lo, std::size_t hi);
   // Virial stress and the stress criterion (particle_stress.cpp).
   void setup_particle_stress();
   void finish_particle_stress(bool commit);
