@@ -318,6 +318,30 @@ void Simulation::measure() {
   advance(true, false);
 }
 
+void Simulation::assign_node_blocks() {
+  const std::size_t blocks = block_kinetic_.size(), parts = static_cast<std::size_t>(threads_);
+  std::vector<std::size_t> thread_of(blocks);
+  for (std::size_t blk = 0; blk < blocks; ++blk) thread_of[blk] = blk * parts / blocks;
+  if (rot_) {
+    ParticleRun& p = *prun_;
+    if (p.partition_threads != threads_) partition_bond_work(threads_);
+    std::vector<std::size_t> count(blocks * parts, 0);
+    for (std::size_t u = 0; u < parts; ++u)
+      for (std::size_t k = p.owned_begin[u]; k < p.owned_begin[u + 1]; ++k)
+        ++count[(p.owned[k] / kBlock) * parts + u];
+    for (std::size_t blk = 0; blk < blocks; ++blk) {
+      const std::size_t* c = count.data() + blk * parts;
+      thread_of[blk] = static_cast<std::size_t>(std::max_element(c, c + parts) - c);
+    }
+  }
+  node_block_begin_.assign(parts + 1, 0);
+  for (std::size_t blk = 0; blk < blocks; ++blk) ++node_block_begin_[thread_of[blk] + 1];
+  for (std::size_t u = 0; u < parts; ++u) node_block_begin_[u + 1] += node_block_begin_[u];
+  node_blocks_.resize(blocks);
+  std::vector<std::size_t> next(node_block_begin_.begin(), node_block_begin_.end() - 1);
+  for (std::size_t blk = 0; blk < blocks; ++blk) node_blocks_[next[thread_of[blk]]++] = blk;
+}
+
 bool Simulation::advance(bool record, bool commit) {
   const std::size_t n = fx_.size();
   const double t = state_.time;
@@ -402,18 +426,33 @@ bool Simulation::advance(bool record, bool commit) {
   double* comps_v[3] = {state_.vx.data(), state_.vy.data(), state_.vz.data()};
   double* comps_vn[3] = {vnx_.data(), vny_.data(), vnz_.data()};
   const double* comps_f[3] = {fx_.data(), fy_.data(), fz_.data()};
+  if (node_block_begin_.size() != static_cast<std::size_t>(threads_) + 1) assign_node_blocks();
+  const std::size_t blocks = block_kinetic_.size();
+  const std::size_t* node_blocks = node_blocks_.data();
+  const std::size_t* node_block_begin = node_block_begin_.data();
+  const std::size_t parts = static_cast<std::size_t>(threads_);
+  const bool* fixed = settings_.fixed_component.data();
+  // Thread tid takes the parts tid, tid + nt, …: its own one, unless the runtime gave fewer
+  // threads than asked.  Its blocks, component by component.
 #pragma omp parallel num_threads(threads_)
-  for (int d = 0; d < 3; ++d) {
-    const double* v = comps_v[d];
-    double* vn = comps_vn[d];
-    const double* f = comps_f[d];
-    // Components are independent: no barrier between them (nowait), one at the region's end.
-    if (settings_.fixed_component[d]) {
-#pragma omp for schedule(static) nowait
-      for (std::size_t i = 0; i < n; ++i) vn[i] = 0.0;
-    } else {
-#pragma omp for schedule(static) nowait
-      for (std::size_t i = 0; i < n; ++i) vn[i] = (keep * v[i] + dt * im[i] * f[i]) * inv_gain;
+  {
+    const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t tid = static_cast<std::size_t>(omp_get_thread_num());
+    for (std::size_t u = tid; u < parts; u += nt) {
+      for (std::size_t q = node_block_begin[u]; q < node_block_begin[u + 1]; ++q) {
+        const std::size_t lo = node_blocks[q] * kBlock, hi = std::min(n, lo + kBlock);
+        for (int d = 0; d < 3; ++d) {
+          const double* v = comps_v[d];
+          double* vn = comps_vn[d];
+          const double* f = comps_f[d];
+          if (fixed[d]) {
+            for (std::size_t i = lo; i < hi; ++i) vn[i] = 0.0;
+          } else {
+            for (std::size_t i = lo; i < hi; ++i)
+              vn[i] = (keep * v[i] + dt * im[i] * f[i]) * inv_gain;
+          }
+        }
+      }
     }
   }
 
@@ -519,7 +558,6 @@ bool Simulation::advance(bool record, bool commit) {
   // network, and the damping work over [t_n, t_{n+1}] is exactly
   //   ½·D_f·Δt·v_{n+1/2}·M·(v_n + v_{n+1}),  v_n = ½(v_{n−1/2} + v_{n+1/2}).
   // So the ledger's error measures only what is not linear (fracture, large rotations).
-  const std::size_t blocks = block_kinetic_.size();
   const double* mass = net_.nodes.mass.data();
   double* px = state_.x.data();
   double* py = state_.y.data();
@@ -532,28 +570,34 @@ bool Simulation::advance(bool record, bool commit) {
   const double* nz = vnz_.data();
   const bool rotating = rot_ != nullptr;
   const bool tracking = rotating && rot_->contacts;  // the neighbour list's skin check
-#pragma omp parallel for num_threads(threads_) schedule(static)
-  for (std::size_t blk = 0; blk < blocks; ++blk) {
-    const std::size_t lo = blk * kBlock, hi = std::min(n, lo + kBlock);
-    double old2 = 0.0, cross = 0.0, new2 = 0.0;  // Σ m|v−|², Σ m v−·v+, Σ m|v+|²
-    int bad = 0;
-    for (std::size_t i = lo; i < hi; ++i) {
-      old2 += mass[i] * (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]);
-      cross += mass[i] * (vx[i] * nx[i] + vy[i] * ny[i] + vz[i] * nz[i]);
-      new2 += mass[i] * (nx[i] * nx[i] + ny[i] * ny[i] + nz[i] * nz[i]);
-      if (commit) {
-        px[i] += dt * nx[i];
-        py[i] += dt * ny[i];
-        pz[i] += dt * nz[i];
+#pragma omp parallel num_threads(threads_)
+  {
+    const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t tid = static_cast<std::size_t>(omp_get_thread_num());
+    for (std::size_t u = tid; u < parts; u += nt)
+      for (std::size_t q = node_block_begin[u]; q < node_block_begin[u + 1]; ++q) {
+        const std::size_t blk = node_blocks[q];
+        const std::size_t lo = blk * kBlock, hi = std::min(n, lo + kBlock);
+        double old2 = 0.0, cross = 0.0, new2 = 0.0;  // Σ m|v−|², Σ m v−·v+, Σ m|v+|²
+        int bad = 0;
+        for (std::size_t i = lo; i < hi; ++i) {
+          old2 += mass[i] * (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]);
+          cross += mass[i] * (vx[i] * nx[i] + vy[i] * ny[i] + vz[i] * nz[i]);
+          new2 += mass[i] * (nx[i] * nx[i] + ny[i] * ny[i] + nz[i] * nz[i]);
+          if (commit) {
+            px[i] += dt * nx[i];
+            py[i] += dt * ny[i];
+            pz[i] += dt * nz[i];
+          }
+          bad |= !std::isfinite(nx[i] + ny[i] + nz[i]);
+        }
+        block_old2_[blk] = old2;
+        block_kinetic_[blk] = cross;
+        block_new2_[blk] = new2;
+        block_bad_[blk] = bad;
+        if (rotating) advance_rotation_block(blk, lo, hi, commit);
+        if (tracking && commit) track_displacement_block(blk, lo, hi);
       }
-      bad |= !std::isfinite(nx[i] + ny[i] + nz[i]);
-    }
-    block_old2_[blk] = old2;
-    block_kinetic_[blk] = cross;
-    block_new2_[blk] = new2;
-    block_bad_[blk] = bad;
-    if (rotating) advance_rotation_block(blk, lo, hi, commit);
-    if (tracking && commit) track_displacement_block(blk, lo, hi);
   }
   if (rotating) sum_rotation_blocks();
   if (tracking && commit) {

@@ -148,6 +148,13 @@ class Simulation {
   std::vector<double> slab_stored_, slab_dissipated_, slab_work_now_, block_kinetic_, block_old2_,
       block_new2_;
   std::vector<int> block_bad_;
+  // Which thread moves which block of nodes (node_blocks_[node_block_begin_[t] …
+  // node_block_begin_[t+1]) for thread t, of threads_): contiguous halves for a lattice; for
+  // particles, the thread owning most of the block's particles in the bond loop
+  // (ParticleRun::owned), so a particle's data stays in one core's cache from one loop to the
+  // next.  No result depends on it: each block's sums are its own.
+  std::vector<std::size_t> node_blocks_, node_block_begin_;
+  void assign_node_blocks();
   std::vector<double> boundary_force_now_;
   EnergyLedger ledger_;
   double initial_law_dissipation_ = 0.0;  // Σ dissipated_energy of the bars that start broken
