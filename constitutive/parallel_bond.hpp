@@ -148,13 +148,15 @@ struct LaneMath<double> {
   }
 };
 
-// Deformation in the bond frame (e_1 = n, e_2 = t1, e_3 = t2; see bond_kinematics); T = double,
-// or a lane vector for several bonds.
+// Deformation of the bond (see bond_kinematics); T = double, or a lane vector for several
+// bonds.  Shear and bending are world-frame vectors normal to the current axis n (u_s and θ_b
+// are sums of n × a terms): the beam is isotropic about its axis, so its forces and energies
+// need no transverse basis (ParallelBond::evaluate).
 template <class T>
 struct BondDeformationT {
   T normal_elongation{};       // u_n = ℓ − L [m]
-  std::array<T, 2> shear{};    // u_s [m]
-  std::array<T, 2> bending{};  // θ_b [rad]
+  std::array<T, 3> shear{};    // u_s [m], ⊥ n
+  std::array<T, 3> bending{};  // θ_b [rad], ⊥ n
   T twist{};                   // θ_t [rad]
 };
 using BondDeformation = BondDeformationT<double>;
@@ -165,11 +167,12 @@ struct BondState {
   bool sheared = false;            // broken by the Mohr–Coulomb limit
 };
 
-// Generalised forces ∂E/∂(deformation) in the bond frame, the energies and the new state.
+// Generalised forces ∂E/∂(deformation) (vectors ⊥ n like the deformation), the energies and the
+// new state.
 struct BondResponse {
   double normal_force = 0.0;               // F_n [N], tension positive
-  std::array<double, 2> shear_force{};     // F_s [N]
-  std::array<double, 2> bending_moment{};  // M_b [N·m]
+  std::array<double, 3> shear_force{};     // F_s [N]
+  std::array<double, 3> bending_moment{};  // M_b [N·m]
   double twist_moment = 0.0;               // M_t [N·m]
   double energy_normal = 0.0, energy_shear = 0.0, energy_bending = 0.0, energy_twist = 0.0;  // [J]
   BondState state;
@@ -208,9 +211,11 @@ struct ParallelBond {
     const double integrity_before = normal.integrity(old.max_normal_strain);
     out.normal_force = normal.force(strain, out.state.max_normal_strain);
     const double d = normal.integrity(out.state.max_normal_strain);
-    const double ws = 0.5 * shear_stiffness * (q.shear[0] * q.shear[0] + q.shear[1] * q.shear[1]);
+    const double ws = 0.5 * shear_stiffness *
+                      (q.shear[0] * q.shear[0] + q.shear[1] * q.shear[1] + q.shear[2] * q.shear[2]);
     const double wb =
-        0.5 * bending_stiffness * (q.bending[0] * q.bending[0] + q.bending[1] * q.bending[1]);
+        0.5 * bending_stiffness *
+        (q.bending[0] * q.bending[0] + q.bending[1] * q.bending[1] + q.bending[2] * q.bending[2]);
     const double wt = 0.5 * twist_stiffness * q.twist * q.twist;
     // Secant damage at fixed deformation releases (d_before − d)·W (energy of a secant model).
     out.state.mode_dissipation += (integrity_before - d) * (ws + wb + wt);
@@ -223,14 +228,14 @@ struct ParallelBond {
     out.energy_shear = d * ws;
     out.energy_bending = d * wb;
     out.energy_twist = d * wt;
-    for (int k = 0; k < 2; ++k) {
+    for (int k = 0; k < 3; ++k) {
       out.shear_force[k] = d * shear_stiffness * q.shear[k];
       out.bending_moment[k] = d * bending_stiffness * q.bending[k];
     }
     out.twist_moment = d * twist_stiffness * q.twist;
     if (std::isfinite(cohesion)) {
       const double shear_stress =
-          std::hypot(out.shear_force[0], out.shear_force[1]) / area +
+          std::hypot(out.shear_force[0], out.shear_force[1], out.shear_force[2]) / area +
           (polar_moment > 0.0 ? std::abs(out.twist_moment) * bond_radius / polar_moment : 0.0);
       const double compression = -out.normal_force / area;
       if (shear_stress > cohesion + compression * friction_tangent) {
@@ -321,14 +326,14 @@ struct BondPose {
 template <class T>
 struct BondKinematicsT {
   BondDeformationT<T> deformation;
-  T length{};                           // ℓ [m]
-  std::array<T, 3> axis{}, t1{}, t2{};  // n and the transverse basis
-  std::array<T, 3> arm_i{}, arm_j{};    // a_i, a_j
-  std::array<T, 3> ref_i{}, ref_j{};    // p_i, p_j
+  T length{};                         // ℓ [m]
+  std::array<T, 3> axis{};            // n
+  std::array<T, 3> arm_i{}, arm_j{};  // a_i, a_j
+  std::array<T, 3> ref_i{}, ref_j{};  // p_i, p_j
 };
 using BondKinematics = BondKinematicsT<double>;
 
-// A unit vector normal to n, a fixed function of n (the twist reference p0, and t1): n × e with
+// A unit vector normal to n, a fixed function of n (the twist reference p0): n × e with
 // e the axis of n's smallest component (the first of equals).  The axis is chosen without a
 // branch, as 0/1 components of e: the bond loop calls this per bond with directions in random
 // order, where a branch was mispredicted about half the time (bench/esys/README.md).  n × e is
@@ -362,8 +367,6 @@ template <class T>
   // members, then assigned) cost a 900-byte memset per lane group in the bond loop.
   const T length = LaneMath<T>::sqrt(dot(separation, separation));
   const V n = scale(1.0 / length, separation);
-  const V t1 = normal_to_lanes(n);
-  const V t2 = cross(n, t1);
   const V arm_i = apply(rotation_i, reference_direction);
   const V arm_j = apply(rotation_j, reference_direction);
   const V ref_i = apply(rotation_i, twist_reference);
@@ -371,11 +374,8 @@ template <class T>
   const V theta_i = cross(n, arm_i), theta_j = cross(n, arm_j);
   const V us = scale(0.5 * rest_length, add(theta_i, theta_j));
   const V tb = sub(theta_j, theta_i);
-  const BondDeformationT<T> deformation{length - rest_length,
-                                        {dot(us, t1), dot(us, t2)},
-                                        {dot(tb, t1), dot(tb, t2)},
-                                        dot(n, cross(ref_i, ref_j))};
-  return BondKinematicsT<T>{deformation, length, n, t1, t2, arm_i, arm_j, ref_i, ref_j};
+  const BondDeformationT<T> deformation{length - rest_length, us, tb, dot(n, cross(ref_i, ref_j))};
+  return BondKinematicsT<T>{deformation, length, n, arm_i, arm_j, ref_i, ref_j};
 }
 [[gnu::always_inline]] inline BondKinematics bond_kinematics(
     const std::array<double, 3>& separation, const std::array<double, 3>& reference_direction,
@@ -407,7 +407,7 @@ using BondLoads = BondLoadsT<double>;
 template <class T>
 struct BondActionT {
   T normal_force{};
-  std::array<T, 2> shear_force{}, bending_moment{};
+  std::array<T, 3> shear_force{}, bending_moment{};
   T twist_moment{};
 };
 template <class T>
@@ -417,8 +417,8 @@ template <class T>
   using namespace parallel_bond_detail;
   using V = std::array<T, 3>;
   const V& n = k.axis;
-  const V fs = add(scale(r.shear_force[0], k.t1), scale(r.shear_force[1], k.t2));
-  const V mb = add(scale(r.bending_moment[0], k.t1), scale(r.bending_moment[1], k.t2));
+  const V& fs = r.shear_force;
+  const V& mb = r.bending_moment;
   const V gi = sub(scale(0.5 * rest_length, fs), mb);
   const V gj = add(scale(0.5 * rest_length, fs), mb);
   const T mt = r.twist_moment;

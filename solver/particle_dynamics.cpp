@@ -230,11 +230,15 @@ struct BondLoop {
       if (history < er[b]) {
         // Beam modes, softened with the bar's secant integrity (parallel_bond.hpp).
         const double d = law.integrity(history);
-        const double ws = 0.5 * ks[b] * (q.shear[0] * q.shear[0] + q.shear[1] * q.shear[1]);
-        const double wb = 0.5 * kb[b] * (q.bending[0] * q.bending[0] + q.bending[1] * q.bending[1]);
+        const double ws =
+            0.5 * ks[b] *
+            (q.shear[0] * q.shear[0] + q.shear[1] * q.shear[1] + q.shear[2] * q.shear[2]);
+        const double wb = 0.5 * kb[b] *
+                          (q.bending[0] * q.bending[0] + q.bending[1] * q.bending[1] +
+                           q.bending[2] * q.bending[2]);
         const double wt = 0.5 * kt[b] * q.twist * q.twist;
         diss += (law.integrity(history_before) - d) * (ws + wb + wt);
-        for (int e = 0; e < 2; ++e) {
+        for (int e = 0; e < 3; ++e) {
           r.shear_force[e] = d * ks[b] * q.shear[e];
           r.bending_moment[e] = d * kb[b] * q.bending[e];
         }
@@ -243,8 +247,9 @@ struct BondLoop {
         r.energy_bending = d * wb;
         r.energy_twist = d * wt;
         if (shear_limit) {
-          const double tau = std::hypot(r.shear_force[0], r.shear_force[1]) / area[b] +
-                             (polar[b] > 0.0 ? std::abs(r.twist_moment) * rb[b] / polar[b] : 0.0);
+          const double tau =
+              std::hypot(r.shear_force[0], r.shear_force[1], r.shear_force[2]) / area[b] +
+              (polar[b] > 0.0 ? std::abs(r.twist_moment) * rb[b] / polar[b] : 0.0);
           const double c_b = bond_cohesion ? bond_cohesion[b] : cohesion;
           if (tau > c_b - force / area[b] * tan_phi) {
             // A brittle shear break: the modes' energy is released at once; the normal
@@ -358,7 +363,7 @@ struct BondLoop {
           BondActionT<L> action;
           action.normal_force = bond_lanes(ea) * strain;
           const L shear_k = bond_lanes(ks), bending_k = bond_lanes(kb);
-          for (int e = 0; e < 2; ++e) {
+          for (int e = 0; e < 3; ++e) {
             action.shear_force[e] = shear_k * k.deformation.shear[e];
             action.bending_moment[e] = bending_k * k.deformation.bending[e];
           }
@@ -386,14 +391,14 @@ struct BondLoop {
         const BondDeformationT<L>& qv = k.deformation;
         BondDeformation q;
         q.normal_elongation = qv.normal_elongation[l];
-        q.shear = {qv.shear[0][l], qv.shear[1][l]};
-        q.bending = {qv.bending[0][l], qv.bending[1][l]};
+        q.shear = {qv.shear[0][l], qv.shear[1][l], qv.shear[2][l]};
+        q.bending = {qv.bending[0][l], qv.bending[1][l], qv.bending[2][l]};
         q.twist = qv.twist[l];
         carries[l] = respond(b + l, k.length[l], q, r[l]);
       }
       BondActionT<L> action;
       action.normal_force = make_lanes<L>([&](int l) { return r[l].normal_force; });
-      for (int e = 0; e < 2; ++e) {
+      for (int e = 0; e < 3; ++e) {
         action.shear_force[e] = make_lanes<L>([&](int l) { return r[l].shear_force[e]; });
         action.bending_moment[e] = make_lanes<L>([&](int l) { return r[l].bending_moment[e]; });
       }

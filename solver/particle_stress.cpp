@@ -83,10 +83,11 @@ void Simulation::finish_particle_stress(bool commit) {
     const BondKinematics k = bond_kinematics(pose, bars.rest_length[b]);
     const BondDeformation& q = k.deformation;
     const double d = bars.law(b).integrity(emax[b]);
-    const double ws =
-        0.5 * rm.shear_stiffness[b] * (q.shear[0] * q.shear[0] + q.shear[1] * q.shear[1]);
+    const double ws = 0.5 * rm.shear_stiffness[b] *
+                      (q.shear[0] * q.shear[0] + q.shear[1] * q.shear[1] + q.shear[2] * q.shear[2]);
     const double wb =
-        0.5 * rm.bending_stiffness[b] * (q.bending[0] * q.bending[0] + q.bending[1] * q.bending[1]);
+        0.5 * rm.bending_stiffness[b] *
+        (q.bending[0] * q.bending[0] + q.bending[1] * q.bending[1] + q.bending[2] * q.bending[2]);
     const double wt = 0.5 * rm.twist_stiffness[b] * q.twist * q.twist;
     double released = d * (ws + wb + wt);
     // A bond broken in compression hands its pair to the contact law, which at once stores

@@ -287,8 +287,8 @@ TEST_CASE("a bond pulled to failure dissipates G_f*A_b plus its other modes' ene
   for (const double shear : {0.0, 3e-8}) {
     BondState s;
     BondDeformation q;
-    q.shear = {shear, 0.0};
-    q.bending = {1e-5, -2e-5};
+    q.shear = {shear, 0.0, 0.0};
+    q.bending = {1e-5, -2e-5, 0.0};
     q.twist = 1e-5;
     const double other_modes = 0.5 * b.shear_stiffness * shear * shear +
                                0.5 * b.bending_stiffness * 5e-10 + 0.5 * b.twist_stiffness * 1e-10;
@@ -334,10 +334,10 @@ TEST_CASE("the Mohr-Coulomb limit breaks a bond at tau = c + sigma_c tan(phi)",
     q.normal_elongation = normal_strain * kLength;
     double u_break = 0.0, stored_before = 0.0;
     for (int step = 1; step <= 4000; ++step) {
-      q.shear = {0.6 * u_limit * step / 2000.0, 0.8 * u_limit * step / 2000.0};
+      q.shear = {0.6 * u_limit * step / 2000.0, 0.8 * u_limit * step / 2000.0, 0.0};
       const BondResponse r = b.evaluate(q, s);
       if (r.broke) {
-        u_break = std::hypot(q.shear[0], q.shear[1]);
+        u_break = std::hypot(q.shear[0], q.shear[1], q.shear[2]);
         CHECK(r.state.sheared);
         // Brittle: what was stored at the break is dissipated.
         CHECK(b.dissipated_energy(r.state) ==
