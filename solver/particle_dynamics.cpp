@@ -98,6 +98,16 @@ struct VectorLaneMath {
   }
 };
 
+// Particle i's frame block: R(q) row-major, then its position.
+[[gnu::always_inline]] inline void write_frame(double* f, double w, double qx, double qy, double qz,
+                                               double x, double y, double z) {
+  const auto m = Quaternion{w, qx, qy, qz}.matrix();
+  std::copy(m.begin(), m.end(), f);
+  f[9] = x;
+  f[10] = y;
+  f[11] = z;
+}
+
 // The frames (R(q) row-major, then x, y, z: ParticleRun::kFrameStride = 12 doubles) of the
 // particles ids[0 … lanes−1], one particle per lane: rotation[e][l] = R_l[e], position[e][l].
 template <class L>
@@ -945,27 +955,26 @@ void Simulation::bond_forces() {
   const std::size_t parts = static_cast<std::size_t>(p.partition_threads);
   const std::uint32_t* owned = p.owned.data();
   const std::size_t* owned_begin = p.owned_begin.data();
+  // The frames, unless the node loop wrote them (ParticleRun::frames_current), and the virial.
+  const bool write_frames = !p.frames_current;
 #pragma omp parallel num_threads(threads_)
   {
     // Thread tid takes the parts tid, tid + nt, …: its own one, unless the runtime gave fewer
     // threads than asked.
     const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
     const std::size_t tid = static_cast<std::size_t>(omp_get_thread_num());
-    for (std::size_t t = tid; t < parts; t += nt) {
-      for (std::size_t k = owned_begin[t]; k < owned_begin[t + 1]; ++k) {
-        const std::uint32_t i = owned[k];
-        std::fill(bond_load + kLoad * i, bond_load + kLoad * (i + 1), 0.0);
-        const auto m = Quaternion{qw[i], qx[i], qy[i], qz[i]}.matrix();
-        double* f = frame + kFrame * i;
-        std::copy(m.begin(), m.end(), f);
-        f[9] = x[i];
-        f[10] = y[i];
-        f[11] = z[i];
-        if (stress_on)
-          std::fill(stress + kStressComponents * i, stress + kStressComponents * (i + 1), 0.0);
+    if (write_frames || stress_on) {
+      for (std::size_t t = tid; t < parts; t += nt) {
+        for (std::size_t k = owned_begin[t]; k < owned_begin[t + 1]; ++k) {
+          const std::uint32_t i = owned[k];
+          if (write_frames)
+            write_frame(frame + kFrame * i, qw[i], qx[i], qy[i], qz[i], x[i], y[i], z[i]);
+          if (stress_on)
+            std::fill(stress + kStressComponents * i, stress + kStressComponents * (i + 1), 0.0);
+        }
       }
-    }
 #pragma omp barrier
+    }
     for (std::size_t colour = 0; colour < 2; ++colour) {
       const std::size_t* split = p.slab_split[colour].data();
       for (std::size_t t = tid; t < parts; t += nt)
@@ -998,13 +1007,14 @@ void Simulation::bond_forces() {
     for (std::size_t t = tid; t < parts; t += nt)
       for (std::size_t k = owned_begin[t]; k < owned_begin[t + 1]; ++k) {
         const std::uint32_t i = owned[k];
-        const double* l = bond_load + kLoad * i;
+        double* l = bond_load + kLoad * i;
         fx[i] = l[0];
         fy[i] = l[1];
         fz[i] = l[2];
         mx[i] = l[3];
         my[i] = l[4];
         mz[i] = l[5];
+        std::fill(l, l + kLoad, 0.0);  // for the next evaluation (ParticleRun::bond_load)
       }
   }
   if constexpr (kEnergy) {
@@ -1378,6 +1388,21 @@ void Simulation::advance_rotation_block(std::size_t blk, std::size_t lo, std::si
   p.block_rot_old2[blk] = sums[0];
   p.block_rot_cross[blk] = sums[1];
   p.block_rot_new2[blk] = sums[2];
+  if (commit) {
+    // The frames of the next bond loop (ParticleRun::frames_current), while q and x of these
+    // particles are in this core's cache.
+    const double* x = state_.x.data();
+    const double* y = state_.y.data();
+    const double* z = state_.z.data();
+    const double* qw = state_.qw.data();
+    const double* qx = state_.qx.data();
+    const double* qy = state_.qy.data();
+    const double* qz = state_.qz.data();
+    double* frame = p.frame.data();
+    for (std::size_t i = lo; i < hi; ++i)
+      write_frame(frame + ParticleRun::kFrameStride * i, qw[i], qx[i], qy[i], qz[i], x[i], y[i],
+                  z[i]);
+  }
 }
 
 void Simulation::track_displacement_block(std::size_t blk, std::size_t lo, std::size_t hi) {

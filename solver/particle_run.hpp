@@ -24,6 +24,11 @@ struct ParticleRun {
   static constexpr std::size_t kFrameStride = 12, kBondLoadStride = 6;
   std::vector<double> frame;
   std::vector<double> bond_load;
+  // The frames hold R(q) and x of the current state: written by the node loop as it moves the
+  // particles (Simulation::advance_rotation_block), so the bond loop starts at once; false until
+  // the first such step and after a restart, when the bond loop writes them itself.  bond_load
+  // is zero between steps: the bond loop's gather clears each block once it has read it.
+  bool frames_current = false;
   std::vector<double> mx, my, mz;     // moments at t_n [N·m]
   std::vector<double> wnx, wny, wnz;  // ω_{n+1/2}
   std::vector<double> n0x, n0y, n0z;  // unit reference direction of each bond

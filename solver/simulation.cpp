@@ -176,6 +176,7 @@ void Simulation::load_state(State s) {
         "checkpoint does not match the model (node, bar or boundary count)");
   }
   state_ = std::move(s);
+  if (prun_) prun_->frames_current = false;  // the frames are of the state before
   // The neighbour list is scratch: rebuilt at the loaded positions, springs taken by key.
   if (rot_ && rot_->contacts) rebuild_neighbours();
 }
@@ -600,6 +601,7 @@ bool Simulation::advance(bool record, bool commit) {
       }
   }
   if (rotating) sum_rotation_blocks();
+  if (rotating && commit) prun_->frames_current = true;
   if (tracking && commit) {
     // A maximum: the same whatever the order of the blocks.
     double moved2 = 0.0;
