@@ -7,9 +7,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "../constitutive/parallel_bond.hpp"
 #include "../particles/cell_grid.hpp"
@@ -452,10 +454,30 @@ template <bool kEnergy, bool kCommit>
 __attribute__((target("avx512f"))) SlabSums bond_slab_avx512(const BondLoop& loop, std::size_t s) {
   return loop.run_slab<kEnergy, kCommit, Lanes8>(s);
 }
+// The widest lane set the CPU runs, or the one the environment variable LDEM_LANES names
+// (sse2, avx, avx512): the results are the same bits whichever runs, and
+// tests/app/cli_test.cpp checks that by running each.
+LaneSet detect_lane_set() {
+  const bool avx512 = __builtin_cpu_supports("avx512f") != 0;
+  const bool avx = __builtin_cpu_supports("avx") != 0;
+  const char* forced = std::getenv("LDEM_LANES");
+  if (forced == nullptr || *forced == '\0') {
+    return avx512 ? LaneSet::avx512 : avx ? LaneSet::avx : LaneSet::sse2;
+  }
+  const std::string name = forced;
+  if (name == "sse2") return LaneSet::sse2;
+  if (name == "avx" && avx) return LaneSet::avx;
+  if (name == "avx512" && avx512) return LaneSet::avx512;
+  if (name == "avx" || name == "avx512") {
+    throw std::invalid_argument("environment variable LDEM_LANES = " + name +
+                                ": this CPU does not have " + (avx ? "AVX-512F" : "AVX"));
+  }
+  throw std::invalid_argument("environment variable LDEM_LANES = " + name +
+                              ": expected sse2, avx or avx512 (the lane width of the particle "
+                              "bond loop; unset, the widest this CPU has)");
+}
 LaneSet lane_set() {
-  static const LaneSet set = __builtin_cpu_supports("avx512f") ? LaneSet::avx512
-                             : __builtin_cpu_supports("avx")   ? LaneSet::avx
-                                                               : LaneSet::sse2;
+  static const LaneSet set = detect_lane_set();
   return set;
 }
 #else
@@ -468,7 +490,7 @@ SlabSums bond_slab_avx512(const BondLoop& loop, std::size_t s) {
   return loop.run_slab<kEnergy, kCommit, Lanes2>(s);
 }
 LaneSet lane_set() {
-  return LaneSet::sse2;
+  return LaneSet::sse2;  // LDEM_LANES only chooses among the x86 lane sets
 }
 #endif
 template <bool kEnergy, bool kCommit>
@@ -587,6 +609,7 @@ double particle_omega_bound(const std::vector<std::uint32_t>& node_a,
 }
 
 void Simulation::setup_particles() {
+  lane_set();  // a bad LDEM_LANES fails here, before any step
   const RotationalModel& rm = *rot_;
   const std::size_t n = net_.nodes.size(), nb = net_.bars.size();
   const auto check = [&](const std::vector<double>& v, std::size_t size, const char* what) {

@@ -660,6 +660,39 @@ TEST_CASE("1 and 2 threads give bit-identical results through the CLI", "[cli]")
   check_same_results(tmp / "t1", tmp / "t2");
 }
 
+// The particle bond loop in lanes of 2 (SSE2), 4 (AVX) and 8 (AVX-512F) bonds and particles: each
+// lane does the one-bond operations in the one-bond order, so the results must be the same bits
+// whichever the CPU runs.  Each lane set this CPU has, forced with LDEM_LANES, on a sphere
+// impact that breaks bonds (the lanes' slow path) and brings in contacts.
+TEST_CASE("the particle bond loop gives the same bits in lanes of 2, 4 and 8", "[cli][slow]") {
+  TempDir tmp;
+  const std::string flags = read_text("/proc/cpuinfo");
+  std::vector<std::string> sets{"sse2"};
+  if (flags.find(" avx ") != std::string::npos) sets.push_back("avx");
+  if (flags.find(" avx512f ") != std::string::npos) sets.push_back("avx512");
+  const std::string silc = std::string(LDEM_SOURCE_DIR) + "/validation/impact_breakage/silc.toml";
+  for (const std::string& set : sets) {
+    setenv("LDEM_LANES", set.c_str(), 1);
+    const Result r =
+        ldem(tmp.path, {"run", silc, "--out", set, "--threads", "2", "--no-plots", "--quiet"});
+    unsetenv("LDEM_LANES");
+    INFO("LDEM_LANES=" << set << " stderr: " << r.err);
+    REQUIRE(r.code == 0);
+  }
+  REQUIRE(summary(tmp / "sse2")["broken_bars"].get<double>() > 0.0);
+  for (std::size_t k = 1; k < sets.size(); ++k) {
+    INFO("sse2 against " << sets[k]);
+    CHECK(read_text(tmp / "sse2/energy.csv") == read_text(tmp / (sets[k] + "/energy.csv")));
+    CHECK(read_text(tmp / "sse2/fracture.csv") == read_text(tmp / (sets[k] + "/fracture.csv")));
+    check_same_results(tmp / "sse2", tmp / sets[k]);
+  }
+  setenv("LDEM_LANES", "avx1024", 1);
+  const Result bad = ldem(tmp.path, {"run", silc, "--out", "bad", "--no-plots", "--quiet"});
+  unsetenv("LDEM_LANES");
+  CHECK(bad.code != 0);
+  CHECK(bad.err.find("LDEM_LANES = avx1024") != std::string::npos);
+}
+
 // ---------------------------------------------------------------------------------------------
 // 5. and 6. Kill and restart, Ctrl-C and restart
 
