@@ -1117,12 +1117,15 @@ void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offse
   double energy_sum = 0.0, friction_sum = 0.0;
   std::size_t active = 0;
   const std::size_t live = p.live.size();
-  // The screen, in parallel: which live candidates overlap at t_n (most do not: a candidate is
-  // any pair within the skin), and the springs of those that do not are reset.  Each candidate
-  // writes only its own entries; the overlap is recomputed below by the same operations, so the
-  // serial pass sees the same values and sums the touching ones in key order as before.
+  // In parallel: which live candidates overlap at t_n (most do not: a candidate is any pair
+  // within the skin), the springs of those that do not reset, and the response of those that do.
+  // Each candidate reads the positions and velocities and writes only its own entries (its
+  // spring, its outcome); the forces are then added to the particles and the sums taken in key
+  // order, serially, as when one loop did both: the same bits whatever the thread count.
   p.touching.resize(live);
+  p.outcome.resize(live);
   std::uint8_t* touching = p.touching.data();
+  ContactOutcome* outcome = p.outcome.data();
   const ParticleContact* contacts = p.contacts.data();
   const double* radius = rm.radius.data();
   double* spring_x = state_.contact_sx.data();
@@ -1130,10 +1133,16 @@ void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offse
   double* spring_z = state_.contact_sz.data();
   const std::uint32_t* live_index = p.live.data();
   const V3* walls_at = wall_pos.data();
+  const V3* walls_vel = wall_vel.data();
   const RigidWall* walls = rm.walls.data();
   const double* screen_gap = p.screen_gap.data();
   const double reach = 2.0 * p.moved_since_build;
-#pragma omp parallel for num_threads(threads_) schedule(static)
+  const ContactLaw base_law = rm.contact;
+  const double young = rm.contact_young_modulus;
+  const std::uint32_t impactor = p.impactor;
+  const bool first_step = state_.step == 0;
+  // Chunks, not halves: the touching candidates cluster in key order (wall contacts last).
+#pragma omp parallel for num_threads(threads_) schedule(dynamic, 1024)
   for (std::size_t k = 0; k < live; ++k) {
     const std::uint32_t c = live_index[k];
     if (screen_gap[c] > reach) {  // apart since the build (rebuild_neighbours): spring is 0
@@ -1142,42 +1151,26 @@ void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offse
     }
     const ParticleContact& ct = contacts[c];
     const std::uint32_t i = ct.i;
-    double overlap;
-    if (!ct.wall) {
-      const std::uint32_t j = ct.j;
-      const V3 d{x[j] - x[i], y[j] - y[i], z[j] - z[i]};
-      overlap = radius[i] + radius[j] - std::sqrt(dot(d, d));
-    } else {
-      overlap = radius[i] - dot(sub({x[i], y[i], z[i]}, walls_at[ct.j]), walls[ct.j].normal);
-    }
-    touching[k] = overlap > 0.0;
-    if (overlap <= 0.0 && commit) spring_x[c] = spring_y[c] = spring_z[c] = 0.0;
-  }
-  for (std::size_t k = 0; k < live; ++k) {
-    if (!touching[k]) continue;
-    const std::uint32_t c = p.live[k];
-    const ParticleContact& ct = p.contacts[c];
-    const std::uint32_t i = ct.i;
-    V3 spring{state_.contact_sx[c], state_.contact_sy[c], state_.contact_sz[c]};
     const V3 xi{x[i], y[i], z[i]};
     V3 normal;  // from i to j (pair) or from the wall into the specimen (wall)
     double overlap, arm_i, arm_j = 0.0;
-    ContactLaw law = rm.contact;
+    ContactLaw law = base_law;
     V3 v_rel;
     if (!ct.wall) {
       const std::uint32_t j = ct.j;
       const V3 d{x[j] - xi[0], y[j] - xi[1], z[j] - xi[2]};
       const double dist = std::sqrt(dot(d, d));
-      overlap = rm.radius[i] + rm.radius[j] - dist;
-      // overlap > 0: the screen above kept only the touching candidates (same operations)
+      overlap = radius[i] + radius[j] - dist;
+      touching[k] = overlap > 0.0;
+      if (overlap <= 0.0 && commit) spring_x[c] = spring_y[c] = spring_z[c] = 0.0;
+      if (!touching[k]) continue;
       normal = scale(1.0 / dist, d);
-      arm_i = rm.radius[i] - 0.5 * overlap;
-      arm_j = rm.radius[j] - 0.5 * overlap;
+      arm_i = radius[i] - 0.5 * overlap;
+      arm_j = radius[j] - 0.5 * overlap;
       if (hertz) {
-        const double r_star = rm.radius[i] * rm.radius[j] / (rm.radius[i] + rm.radius[j]);
-        law.normal_stiffness =
-            4.0 / 3.0 * rm.contact_young_modulus / (2.0 * (1.0 - nu * nu)) * std::sqrt(r_star);
-        if (j == p.impactor) law.normal_stiffness = 4.0 / 3.0 * impactor_e_star * std::sqrt(r_star);
+        const double r_star = radius[i] * radius[j] / (radius[i] + radius[j]);
+        law.normal_stiffness = 4.0 / 3.0 * young / (2.0 * (1.0 - nu * nu)) * std::sqrt(r_star);
+        if (j == impactor) law.normal_stiffness = 4.0 / 3.0 * impactor_e_star * std::sqrt(r_star);
       }
       // Velocity of j's contact point relative to i's.
       const V3 vj = add({vx[j], vy[j], vz[j]}, cross({wx[j], wy[j], wz[j]}, scale(-arm_j, normal)));
@@ -1185,26 +1178,52 @@ void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offse
       v_rel = sub(vj, vi);
     } else {
       const std::size_t w = ct.j;
-      normal = rm.walls[w].normal;
-      const double s = dot(sub(xi, wall_pos[w]), normal);
-      overlap = rm.radius[i] - s;
-      // overlap > 0: the screen above kept only the touching candidates (same operations)
+      normal = walls[w].normal;
+      const double s = dot(sub(xi, walls_at[w]), normal);
+      overlap = radius[i] - s;
+      touching[k] = overlap > 0.0;
+      if (overlap <= 0.0 && commit) spring_x[c] = spring_y[c] = spring_z[c] = 0.0;
+      if (!touching[k]) continue;
       arm_i = s;
       if (hertz) {
-        law.normal_stiffness =
-            4.0 / 3.0 * rm.contact_young_modulus / (1.0 - nu * nu) * std::sqrt(rm.radius[i]);
+        law.normal_stiffness = 4.0 / 3.0 * young / (1.0 - nu * nu) * std::sqrt(radius[i]);
       }
       // The particle plays j (the wall is i): its contact point relative to the wall.
       const V3 vp = add({vx[i], vy[i], vz[i]}, cross({wx[i], wy[i], wz[i]}, scale(-s, normal)));
-      v_rel = sub(vp, wall_vel[w]);
+      v_rel = sub(vp, walls_vel[w]);
     }
-    ++active;
+    const V3 spring{spring_x[c], spring_y[c], spring_z[c]};
     const double fn = law.normal_force(overlap);
     V3 du = scale(dt, v_rel);
     du = sub(du, scale(dot(du, normal), normal));
-    if (state_.step == 0) du = {0.0, 0.0, 0.0};  // no interval before t_0
+    if (first_step) du = {0.0, 0.0, 0.0};  // no interval before t_0
     const TangentialResponse tr = law.tangential(rotate_spring(spring, normal), du, fn);
-    const V3 f_on = add(scale(fn, normal), tr.force);  // on j (pair) / on the particle (wall)
+    ContactOutcome& out = outcome[k];
+    out.force = add(scale(fn, normal), tr.force);  // on j (pair) / on the particle (wall)
+    if (!ct.wall) {
+      out.arm_i = scale(arm_i, normal);
+      out.arm_j = scale(-arm_j, normal);
+      out.moment_j = cross(out.arm_j, tr.force);
+      out.moment_i = cross(out.arm_i, scale(-1.0, tr.force));
+    } else {
+      out.arm_i = scale(-arm_i, normal);
+      out.moment_i = cross(out.arm_i, tr.force);
+    }
+    out.energy = energy ? law.normal_energy(overlap) + tr.energy : 0.0;
+    out.dissipated = tr.dissipated;
+    if (commit) {
+      spring_x[c] = tr.spring[0];
+      spring_y[c] = tr.spring[1];
+      spring_z[c] = tr.spring[2];
+    }
+  }
+  for (std::size_t k = 0; k < live; ++k) {
+    if (!touching[k]) continue;
+    const ParticleContact& ct = contacts[live_index[k]];
+    const ContactOutcome& out = outcome[k];
+    const V3& f_on = out.force;
+    const std::uint32_t i = ct.i;
+    ++active;
     if (!ct.wall) {
       const std::uint32_t j = ct.j;
       fx_[j] += f_on[0];
@@ -1213,39 +1232,29 @@ void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offse
       fx_[i] -= f_on[0];
       fy_[i] -= f_on[1];
       fz_[i] -= f_on[2];
-      const V3 mj = cross(scale(-arm_j, normal), tr.force);
-      const V3 mi = cross(scale(arm_i, normal), scale(-1.0, tr.force));
       if (p.stress_on) {
-        add_virial(p.stress.data() + kStressComponents * i, scale(arm_i, normal),
-                   scale(-1.0, f_on));
-        add_virial(p.stress.data() + kStressComponents * j, scale(-arm_j, normal), f_on);
+        add_virial(p.stress.data() + kStressComponents * i, out.arm_i, scale(-1.0, f_on));
+        add_virial(p.stress.data() + kStressComponents * j, out.arm_j, f_on);
       }
-      p.mx[j] += mj[0];
-      p.my[j] += mj[1];
-      p.mz[j] += mj[2];
-      p.mx[i] += mi[0];
-      p.my[i] += mi[1];
-      p.mz[i] += mi[2];
+      p.mx[j] += out.moment_j[0];
+      p.my[j] += out.moment_j[1];
+      p.mz[j] += out.moment_j[2];
+      p.mx[i] += out.moment_i[0];
+      p.my[i] += out.moment_i[1];
+      p.mz[i] += out.moment_i[2];
       if (j == p.impactor) p.impactor_force = add(p.impactor_force, f_on);
     } else {
       fx_[i] += f_on[0];
       fy_[i] += f_on[1];
       fz_[i] += f_on[2];
-      const V3 mi = cross(scale(-arm_i, normal), tr.force);
-      if (p.stress_on)
-        add_virial(p.stress.data() + kStressComponents * i, scale(-arm_i, normal), f_on);
-      p.mx[i] += mi[0];
-      p.my[i] += mi[1];
-      p.mz[i] += mi[2];
+      if (p.stress_on) add_virial(p.stress.data() + kStressComponents * i, out.arm_i, f_on);
+      p.mx[i] += out.moment_i[0];
+      p.my[i] += out.moment_i[1];
+      p.mz[i] += out.moment_i[2];
       for (int e = 0; e < 3; ++e) boundary_force_now_[wall_offset + 3 * ct.j + e] += f_on[e];
     }
-    if (energy) energy_sum += law.normal_energy(overlap) + tr.energy;
-    friction_sum += tr.dissipated;
-    if (commit) {
-      state_.contact_sx[c] = tr.spring[0];
-      state_.contact_sy[c] = tr.spring[1];
-      state_.contact_sz[c] = tr.spring[2];
-    }
+    if (energy) energy_sum += out.energy;
+    friction_sum += out.dissipated;
   }
   p.contact_energy = energy_sum;
   p.friction_step = friction_sum;

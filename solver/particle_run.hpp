@@ -15,6 +15,15 @@ struct ParticleContact {
   bool wall = false;
 };
 
+// One touching contact's outcome, computed in parallel by contact_forces and added to the
+// particles, the walls and the sums in key order afterwards.
+struct ContactOutcome {
+  std::array<double, 3> force{};                 // on j (pair) or on the particle (wall) [N]
+  std::array<double, 3> moment_i{}, moment_j{};  // [N·m] (moment_i only for a wall contact)
+  std::array<double, 3> arm_i{}, arm_j{};        // contact point from the centres (virial) [m]
+  double energy = 0.0, dissipated = 0.0;         // stored (normal + tangential), friction [J]
+};
+
 struct ParticleRun {
   std::vector<double> inv_inertia;
   // The bond loop's per-particle blocks (one or two cache lines per bond end instead of one per
@@ -46,6 +55,7 @@ struct ParticleRun {
   std::size_t bond_breaks = 0, live_breaks = kStale;
   // Per live candidate: 1 when it overlaps at t_n (contact_forces' parallel screen).
   std::vector<std::uint8_t> touching;
+  std::vector<ContactOutcome> outcome;  // per live candidate, where touching
   // The bond loop's work per thread, for `partition_threads` threads (Simulation::
   // partition_bond_work): slabs [slab_split[c][t], slab_split[c][t+1]) of colour c (the c-th,
   // (c+2)-th … slab counted from 0) go to thread t, contiguous and about equal in bonds, and
