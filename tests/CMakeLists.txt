@@ -97,6 +97,13 @@ add_test(NAME validation/lattice_vs_particles
                  --end-time 2.5e-6 --check 0.15 --no-plots)
 set_tests_properties(validation/lattice_vs_particles PROPERTIES LABELS slow TIMEOUT 120)
 
+# The loop's blind trials (issue 6): synthetic data on four builders with one undeclared effect or none;
+# every trial validation/loop_blind/README.md records as right must stay right (~3.5 min on 2 cores).
+add_test(NAME validation/loop_blind
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/validation/loop_blind/run_trials.py
+                 $<TARGET_FILE:ldem> --check)
+set_tests_properties(validation/loop_blind PROPERTIES LABELS slow TIMEOUT 900)
+
 # The impact breakage laboratory of seed 004, tiny version (D = 5.1 mm, four runs): every run hits
 # and breaks bonds, the ledger closes to 1% of the launch energy, grade 1 is weaker than grade 0.
 add_test(NAME validation/impact_breakage_quick

@@ -12,8 +12,10 @@ G_f grading top/bottom 3.0, machine compliance C = 0.5 × the specimen's secant 
 seating offset of 0.1 × the peak's displacement (a stroke-controlled machine: where x + C·F would go back, the
 record jumps, as `metrics.model_at` reads a model). SPLIT "pre" = calibrate on the rising branch, predict the
 rest (test_kinds.py's split); "all" = calibrate on the whole curve (no held-out part: the score is the
-calibration error with the parameter penalty). These are studies, not tests: their outcome is reported in
-README.md as measured, failures included.
+calibration error with the parameter penalty). Their outcome is reported in README.md as measured, failures
+included. With --check (the ctest validation/loop_blind) the run fails when a trial README.md records as right
+goes wrong, or a recovered softening kink leaves 0.3 ± 0.05; the two recorded failures (KNOWN_WRONG) are printed
+but do not fail it.
 """
 
 import argparse
@@ -47,6 +49,10 @@ TRIALS = [
     ("l_shaped_panel", "compliance", "all"), ("l_shaped_panel", "softening_shape", "all"),
     ("brazilian_disc", "compliance", "disc"),
 ]
+# The trials README.md records as wrong (a post-peak effect calibrated on the rising branch; the L-panel's
+# snap-throughs taken for compliance): printed, not checked.
+KNOWN_WRONG = {("wedge_splitting", "softening_shape", "pre"), ("l_shaped_panel", "softening_shape", "all")}
+PSI_TOLERANCE = 0.05  # recovered 0.296 in both right softening trials; 0.05 is a sixth of the planted value
 SPLITS = {"pre": kinds.SPLIT, "all": 'calibration = [{ data = "curve" }]\nheld_out = []',
           "disc": kinds.KINDS["brazilian_disc"]["split"]}
 
@@ -86,6 +92,8 @@ def main():
     ap.add_argument("ldem")
     ap.add_argument("--only", default="", help="comma-separated KIND:EFFECT:SPLIT")
     ap.add_argument("--work", default=None, help="keep the datasets and reports here (default: a temporary folder)")
+    ap.add_argument("--check", action="store_true",
+                    help="exit 1 if a trial recorded as right goes wrong (see KNOWN_WRONG, PSI_TOLERANCE)")
     a = ap.parse_args()
     trials = [tuple(t.split(":")) for t in a.only.split(",")] if a.only else TRIALS
     work = a.work or tempfile.mkdtemp(prefix="ldem_loop_blind_")
@@ -115,7 +123,20 @@ def main():
         if not a.work:
             shutil.rmtree(work, ignore_errors=True)
     print(f"{sum(r[-1] for r in rows)} of {len(rows)} trials selected what was planted")
-    return 0
+    if not a.check:
+        return 0
+    failures = []
+    for kind, effect, split, sel, _, pval, got, *_rest, ok in rows:
+        if (kind, effect, split) in KNOWN_WRONG:
+            continue
+        if not ok:
+            failures.append(f"{kind} {effect} {split}: selected {sel}")
+        elif effect == "softening_shape" and (got is None or abs(got - pval) > PSI_TOLERANCE):
+            failures.append(f"{kind} {effect} {split}: psi {got} against {pval} +- {PSI_TOLERANCE}")
+    for f in failures:
+        print("REGRESSION:", f)
+    print("check:", "failed" if failures else "every trial recorded as right is right")
+    return 1 if failures else 0
 
 
 if __name__ == "__main__":
