@@ -433,25 +433,32 @@ bool Simulation::advance(bool record, bool commit) {
   const std::size_t* node_block_begin = node_block_begin_.data();
   const std::size_t parts = static_cast<std::size_t>(threads_);
   const bool* fixed = settings_.fixed_component.data();
-  // Thread tid takes the parts tid, tid + nt, …: its own one, unless the runtime gave fewer
-  // threads than asked.  Its blocks, component by component.
+  // Nodes [lo, hi), component by component.
+  const auto free_velocity = [&](std::size_t lo, std::size_t hi) {
+    for (int d = 0; d < 3; ++d) {
+      const double* v = comps_v[d];
+      double* vn = comps_vn[d];
+      const double* f = comps_f[d];
+      if (fixed[d]) {
+        for (std::size_t i = lo; i < hi; ++i) vn[i] = 0.0;
+      } else {
+        for (std::size_t i = lo; i < hi; ++i) vn[i] = (keep * v[i] + dt * im[i] * f[i]) * inv_gain;
+      }
+    }
+  };
+  // Without prescribed motions nothing reads v_{n+1/2} before the node loop, which then computes
+  // it block by block (one pass over the nodes and one parallel region fewer).  Thread tid takes
+  // the parts tid, tid + nt, …: its own one, unless the runtime gave fewer threads than asked.
+  const bool velocity_in_node_loop = motions_.empty();
+  if (!velocity_in_node_loop) {
 #pragma omp parallel num_threads(threads_)
-  {
-    const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
-    const std::size_t tid = static_cast<std::size_t>(omp_get_thread_num());
-    for (std::size_t u = tid; u < parts; u += nt) {
-      for (std::size_t q = node_block_begin[u]; q < node_block_begin[u + 1]; ++q) {
-        const std::size_t lo = node_blocks[q] * kBlock, hi = std::min(n, lo + kBlock);
-        for (int d = 0; d < 3; ++d) {
-          const double* v = comps_v[d];
-          double* vn = comps_vn[d];
-          const double* f = comps_f[d];
-          if (fixed[d]) {
-            for (std::size_t i = lo; i < hi; ++i) vn[i] = 0.0;
-          } else {
-            for (std::size_t i = lo; i < hi; ++i)
-              vn[i] = (keep * v[i] + dt * im[i] * f[i]) * inv_gain;
-          }
+    {
+      const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
+      const std::size_t tid = static_cast<std::size_t>(omp_get_thread_num());
+      for (std::size_t u = tid; u < parts; u += nt) {
+        for (std::size_t q = node_block_begin[u]; q < node_block_begin[u + 1]; ++q) {
+          const std::size_t lo = node_blocks[q] * kBlock;
+          free_velocity(lo, std::min(n, lo + kBlock));
         }
       }
     }
@@ -579,6 +586,7 @@ bool Simulation::advance(bool record, bool commit) {
       for (std::size_t q = node_block_begin[u]; q < node_block_begin[u + 1]; ++q) {
         const std::size_t blk = node_blocks[q];
         const std::size_t lo = blk * kBlock, hi = std::min(n, lo + kBlock);
+        if (velocity_in_node_loop) free_velocity(lo, hi);
         double old2 = 0.0, cross = 0.0, new2 = 0.0;  // Σ m|v−|², Σ m v−·v+, Σ m|v+|²
         int bad = 0;
         for (std::size_t i = lo; i < hi; ++i) {
