@@ -50,6 +50,7 @@ using Lanes4 = double __attribute__((vector_size(32)));
 using Mask4 = long long __attribute__((vector_size(32)));
 using Lanes8 = double __attribute__((vector_size(64)));
 using Mask8 = long long __attribute__((vector_size(64)));
+using Lanes2Row = double __attribute__((vector_size(16)));
 template <class L>
 struct LaneTraits;
 template <>
@@ -173,6 +174,59 @@ template <>
   position[0] = __builtin_shufflevector(q[0], q[2], 4, 5, 6, 7, 12, 13, 14, 15);
   position[1] = __builtin_shufflevector(q[1], q[3], 0, 1, 2, 3, 8, 9, 10, 11);
   position[2] = __builtin_shufflevector(q[1], q[3], 4, 5, 6, 7, 12, 13, 14, 15);
+}
+
+// The loads of one end of 8 bonds (force and moment, one bond per lane) added to their particles
+// in lane order: shuffled into one row per bond, {F_x, F_y, F_z, M_x} and {M_y, M_z}, each added
+// to the particle's block (ParticleRun::kBondLoadStride = 6) as two vectors instead of six
+// scalars.  Element-wise the same additions in the same order: the same bits.
+//   add_rows: block += lanes 0–3 or 4–7 (half) of f4, and pair `quarter` of m2.
+[[gnu::always_inline]] inline void add_rows(double* block, const Lanes8& f4, int half,
+                                            const Lanes8& m2, int quarter) {
+  Lanes4 head;
+  Lanes2Row rest;
+  std::memcpy(&head, block, sizeof head);
+  std::memcpy(&rest, block + 4, sizeof rest);
+  head += half == 0 ? __builtin_shufflevector(f4, f4, 0, 1, 2, 3)
+                    : __builtin_shufflevector(f4, f4, 4, 5, 6, 7);
+  switch (quarter) {
+    case 0:
+      rest += __builtin_shufflevector(m2, m2, 0, 1);
+      break;
+    case 1:
+      rest += __builtin_shufflevector(m2, m2, 2, 3);
+      break;
+    case 2:
+      rest += __builtin_shufflevector(m2, m2, 4, 5);
+      break;
+    default:
+      rest += __builtin_shufflevector(m2, m2, 6, 7);
+  }
+  std::memcpy(block, &head, sizeof head);
+  std::memcpy(block + 4, &rest, sizeof rest);
+}
+// rows[r] holds bonds r (elements 0–3) and r + 4 (4–7); pairs[p] holds {M_y, M_z} of the bonds
+// 2q + p, q = 0 … 3 (p = 0: the even bonds, 1: the odd ones).
+struct EndRows8 {
+  Lanes8 rows[4], pairs[2];
+};
+[[gnu::always_inline]] inline EndRows8 end_rows8(const std::array<Lanes8, 3>& force,
+                                                 const std::array<Lanes8, 3>& moment) {
+  const Lanes8 a = __builtin_shufflevector(force[0], force[1], 0, 8, 2, 10, 4, 12, 6, 14);
+  const Lanes8 b = __builtin_shufflevector(force[0], force[1], 1, 9, 3, 11, 5, 13, 7, 15);
+  const Lanes8 c = __builtin_shufflevector(force[2], moment[0], 0, 8, 2, 10, 4, 12, 6, 14);
+  const Lanes8 d = __builtin_shufflevector(force[2], moment[0], 1, 9, 3, 11, 5, 13, 7, 15);
+  EndRows8 out;
+  out.rows[0] = __builtin_shufflevector(a, c, 0, 1, 8, 9, 4, 5, 12, 13);
+  out.rows[1] = __builtin_shufflevector(b, d, 0, 1, 8, 9, 4, 5, 12, 13);
+  out.rows[2] = __builtin_shufflevector(a, c, 2, 3, 10, 11, 6, 7, 14, 15);
+  out.rows[3] = __builtin_shufflevector(b, d, 2, 3, 10, 11, 6, 7, 14, 15);
+  out.pairs[0] = __builtin_shufflevector(moment[1], moment[2], 0, 8, 2, 10, 4, 12, 6, 14);
+  out.pairs[1] = __builtin_shufflevector(moment[1], moment[2], 1, 9, 3, 11, 5, 13, 7, 15);
+  return out;
+}
+[[gnu::always_inline]] inline void add_end(double* block, const EndRows8& e, int l) {
+  add_rows(block, e.rows[l & 3], l >> 2, e.pairs[l & 1], l >> 1);
 }
 
 // Sums of one slab of the bond loop.
@@ -391,6 +445,17 @@ struct BondLoop {
             }
           }
           const BondLoadsT<L> lv = bond_loads_lanes<L>(k, action, rest);
+          if constexpr (kLanes == 8) {
+            if (!stress_on) {  // (the virial takes the per-bond path below)
+              const EndRows8 end_i = end_rows8(lv.force_i, lv.moment_i);
+              const EndRows8 end_j = end_rows8(lv.force_j, lv.moment_j);
+              for (int l = 0; l < 8; ++l) {
+                add_end(bond_load + kLoad * na[b + l], end_i, l);
+                add_end(bond_load + kLoad * nb[b + l], end_j, l);
+              }
+              continue;
+            }
+          }
           for (std::size_t l = 0; l < kLanes; ++l) {
             scatter_lane(b, l, lv, separation);
           }
