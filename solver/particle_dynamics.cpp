@@ -535,7 +535,7 @@ LaneSet detect_lane_set() {
   if (name == "avx512" && avx512) return LaneSet::avx512;
   if (name == "avx" || name == "avx512") {
     throw std::invalid_argument("environment variable LDEM_LANES = " + name +
-                                ": this CPU does not have " + (avx ? "AVX-512F" : "AVX"));
+                                ": this CPU does not have " + (name == "avx" ? "AVX" : "AVX-512F"));
   }
   throw std::invalid_argument("environment variable LDEM_LANES = " + name +
                               ": expected sse2, avx or avx512 (the lane width of the particle "
@@ -555,9 +555,26 @@ SlabSums bond_slab_avx512(const BondLoop& loop, std::size_t s) {
   return loop.run_slab<kEnergy, kCommit, Lanes2>(s);
 }
 LaneSet lane_set() {
-  return LaneSet::sse2;  // LDEM_LANES only chooses among the x86 lane sets
+  // Off x86 there is one lane set, the 2-lane one: LDEM_LANES may only name it.
+  static const LaneSet set = [] {
+    const char* forced = std::getenv("LDEM_LANES");
+    if (forced != nullptr && *forced != '\0' && std::string(forced) != "sse2") {
+      throw std::invalid_argument(std::string("environment variable LDEM_LANES = ") + forced +
+                                  ": this build has only the 2-lane bond loop (sse2)");
+    }
+    return LaneSet::sse2;
+  }();
+  return set;
 }
 #endif
+}  // namespace
+
+void check_lane_override() {
+  lane_set();
+}
+
+namespace {
+
 template <bool kEnergy, bool kCommit>
 SlabSums bond_slab(const BondLoop& loop, std::size_t s) {
   switch (lane_set()) {
@@ -674,7 +691,6 @@ double particle_omega_bound(const std::vector<std::uint32_t>& node_a,
 }
 
 void Simulation::setup_particles() {
-  lane_set();  // a bad LDEM_LANES fails here, before any step
   const RotationalModel& rm = *rot_;
   const std::size_t n = net_.nodes.size(), nb = net_.bars.size();
   const auto check = [&](const std::vector<double>& v, std::size_t size, const char* what) {
@@ -905,8 +921,10 @@ void Simulation::rebuild_neighbours() {
   p.screen_gap.assign(p.contacts.size(), -std::numeric_limits<double>::infinity());
   for (std::size_t k = 0; k < p.contacts.size(); ++k) {
     const ParticleContact& c = p.contacts[k];
-    if (c.wall || state_.contact_sx[k] != 0.0 || state_.contact_sy[k] != 0.0 ||
-        state_.contact_sz[k] != 0.0)
+    // +0.0 exactly (not −0.0): the screen would write +0.0, and a skipped spring keeps its bits.
+    const auto zero = [](double v) { return v == 0.0 && !std::signbit(v); };
+    if (c.wall || !zero(state_.contact_sx[k]) || !zero(state_.contact_sy[k]) ||
+        !zero(state_.contact_sz[k]))
       continue;
     const double dx = x[c.j] - x[c.i], dy = y[c.j] - y[c.i], dz = z[c.j] - z[c.i];
     const double radii = rm.radius[c.i] + rm.radius[c.j];

@@ -36,6 +36,11 @@
 
 namespace ldem {
 
+// Throws std::invalid_argument naming the environment variable LDEM_LANES when it is set to
+// something other than a lane set this CPU runs (sse2, avx, avx512; particle_dynamics.cpp).
+// The Simulation constructor calls it, so a bad value stops every run, lattice or particles.
+void check_lane_override();
+
 // A rigid plane moving with a prescribed velocity: position p(t) = point + velocity·∫ramp.
 // `normal` (unit) points into the specimen: a particle at signed distance s = (x − p)·n
 // overlaps it by r − s.

@@ -34,6 +34,7 @@ Simulation::Simulation(const Network& net, SolverSettings settings,
       forces_(std::move(forces)),
       probes_(std::move(probes)),
       threads_(std::max(1, threads)) {
+  check_lane_override();  // a bad LDEM_LANES stops here, before any step
   const std::size_t n = net.nodes.size(), nb = net.bars.size();
   if (n == 0) throw std::invalid_argument("the model has no nodes");
   if (net.bars.slab_count() == 0 && nb > 0) {

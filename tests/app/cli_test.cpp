@@ -660,6 +660,16 @@ TEST_CASE("1 and 2 threads give bit-identical results through the CLI", "[cli]")
   check_same_results(tmp / "t1", tmp / "t2");
 }
 
+TEST_CASE("bad input: LDEM_LANES naming no lane set stops a lattice run too", "[cli]") {
+  TempDir tmp;
+  setenv("LDEM_LANES", "avx1024", 1);
+  const Result r = ldem(tmp.path, {"run", "--out", "bad", "--no-plots", "--quiet"});
+  unsetenv("LDEM_LANES");
+  CHECK(r.code == 2);
+  CHECK(r.err.find("LDEM_LANES = avx1024") != std::string::npos);
+  CHECK(!fs::exists(tmp / "bad/summary.json"));
+}
+
 // The particle bond loop in lanes of 2 (SSE2), 4 (AVX) and 8 (AVX-512F) bonds and particles: each
 // lane does the one-bond operations in the one-bond order, so the results must be the same bits
 // whichever the CPU runs.  Each lane set this CPU has, forced with LDEM_LANES, on a sphere
