@@ -19,10 +19,6 @@ struct Quaternion {
   double w = 1.0, x = 0.0, y = 0.0, z = 0.0;
 
   [[nodiscard]] double norm() const { return std::sqrt(w * w + x * x + y * y + z * z); }
-  [[nodiscard]] Quaternion normalised() const {
-    const double n = norm();
-    return {w / n, x / n, y / n, z / n};
-  }
   // Rotation matrix, row-major.
   [[nodiscard]] std::array<double, 9> matrix() const {
     return {1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z),       2.0 * (x * z + w * y),
@@ -35,13 +31,6 @@ struct Quaternion {
             m[6] * v[0] + m[7] * v[1] + m[8] * v[2]};
   }
 };
-
-// Hamilton product a ⊗ b (apply b, then a).
-inline Quaternion operator*(const Quaternion& a, const Quaternion& b) {
-  return {
-      a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-      a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
-}
 
 // The steps of the update below for T = double or a lane vector (several particles at once, one
 // per lane: solver/particle_dynamics.cpp), so that every lane does the scalar operations in the

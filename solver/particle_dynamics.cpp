@@ -45,28 +45,21 @@ std::uint64_t pair_key(std::uint32_t i, std::uint32_t j) {
 // The bond loop's lane vectors: 2 bonds at once (SSE2), 4 (AVX) or 8 (AVX-512F), chosen at run
 // time below.  Element-wise arithmetic on them is the scalar arithmetic per lane.
 using Lanes2 = double __attribute__((vector_size(16)));
-using Mask2 = long long __attribute__((vector_size(16)));
 using Lanes4 = double __attribute__((vector_size(32)));
-using Mask4 = long long __attribute__((vector_size(32)));
 using Lanes8 = double __attribute__((vector_size(64)));
-using Mask8 = long long __attribute__((vector_size(64)));
-using Lanes2Row = double __attribute__((vector_size(16)));
 template <class L>
 struct LaneTraits;
 template <>
 struct LaneTraits<Lanes2> {
   static constexpr int count = 2;
-  using Mask = Mask2;
 };
 template <>
 struct LaneTraits<Lanes4> {
   static constexpr int count = 4;
-  using Mask = Mask4;
 };
 template <>
 struct LaneTraits<Lanes8> {
   static constexpr int count = 8;
-  using Mask = Mask8;
 };
 // The lanes {f(0), f(1), …}.
 template <class L, class F>
@@ -79,37 +72,38 @@ template <class L, class F>
     return L{f(0), f(1)};
   }
 }
-// LaneMath (parallel_bond.hpp) per lane: |x| clears the sign bit as fabs does, √ per lane, the
-// axis choice as lane masks (−1 / 0) turned into 1.0 / +0.0.
+// LaneMath (parallel_bond.hpp) per lane: √ per lane.  (The bond loop's lanes need no |x| or axis
+// choice: normal_to runs only on the rest directions, per bond, once.)
 template <class L>
 struct VectorLaneMath {
-  using Mask = typename LaneTraits<L>::Mask;
-  [[gnu::always_inline]] static L abs(L x) {
-    return reinterpret_cast<L>(reinterpret_cast<Mask>(x) &
-                               static_cast<long long>(0x7fffffffffffffffULL));
-  }
   [[gnu::always_inline]] static L sqrt(L x) {
     return make_lanes<L>([&](int l) { return std::sqrt(x[l]); });
   }
-  [[gnu::always_inline]] static std::array<L, 3> smallest_axis(L ax, L ay, L az) {
-    const Mask along_x = (ax <= ay) & (ax <= az);
-    const Mask along_y = ~along_x & (ay <= az);
-    const Mask along_z = ~along_x & ~along_y;
-    const Mask one = reinterpret_cast<Mask>(L{} + 1.0);
-    return {reinterpret_cast<L>(along_x & one), reinterpret_cast<L>(along_y & one),
-            reinterpret_cast<L>(along_z & one)};
-  }
 };
 
-// Particle i's frame block: R(q) row-major, then its position.
-[[gnu::always_inline]] inline void write_frame(double* f, double w, double qx, double qy, double qz,
-                                               double x, double y, double z) {
-  const auto m = Quaternion{w, qx, qy, qz}.matrix();
-  std::copy(m.begin(), m.end(), f);
-  f[9] = x;
-  f[10] = y;
-  f[11] = z;
-}
+// Writes particle i's frame block (ParticleRun::frame): R(q_i) row-major, then its position.
+// The state's columns are taken once, by the constructor, not per particle.
+struct FrameWriter {
+  const double *qw, *qx, *qy, *qz, *x, *y, *z;
+  double* frame;
+  FrameWriter(const State& s, double* frame_blocks)
+      : qw(s.qw.data()),
+        qx(s.qx.data()),
+        qy(s.qy.data()),
+        qz(s.qz.data()),
+        x(s.x.data()),
+        y(s.y.data()),
+        z(s.z.data()),
+        frame(frame_blocks) {}
+  [[gnu::always_inline]] void operator()(std::size_t i) const {
+    const auto m = Quaternion{qw[i], qx[i], qy[i], qz[i]}.matrix();
+    double* f = frame + ParticleRun::kFrameStride * i;
+    std::copy(m.begin(), m.end(), f);
+    f[9] = x[i];
+    f[10] = y[i];
+    f[11] = z[i];
+  }
+};
 
 // The frames (R(q) row-major, then x, y, z: ParticleRun::kFrameStride = 12 doubles) of the
 // particles ids[0 … lanes−1], one particle per lane: rotation[e][l] = R_l[e], position[e][l].
@@ -184,7 +178,7 @@ template <>
 [[gnu::always_inline]] inline void add_rows(double* block, const Lanes8& f4, int half,
                                             const Lanes8& m2, int quarter) {
   Lanes4 head;
-  Lanes2Row rest;
+  Lanes2 rest;
   std::memcpy(&head, block, sizeof head);
   std::memcpy(&rest, block + 4, sizeof rest);
   head += half == 0 ? __builtin_shufflevector(f4, f4, 0, 1, 2, 3)
@@ -1021,14 +1015,7 @@ void Simulation::bond_forces() {
   double* l_prev = state_.bar_length.data();
   double* slab_work = state_.slab_work.data();
   double* bond_diss = state_.bond_dissipation.data();
-  const double* x = state_.x.data();
-  const double* y = state_.y.data();
-  const double* z = state_.z.data();
-  const double* qw = state_.qw.data();
-  const double* qx = state_.qx.data();
-  const double* qy = state_.qy.data();
-  const double* qz = state_.qz.data();
-  constexpr std::size_t kFrame = ParticleRun::kFrameStride, kLoad = ParticleRun::kBondLoadStride;
+  constexpr std::size_t kLoad = ParticleRun::kBondLoadStride;
   double* frame = p.frame.data();
   double* bond_load = p.bond_load.data();
   double* fx = fx_.data();
@@ -1063,6 +1050,7 @@ void Simulation::bond_forces() {
   const std::size_t* owned_begin = p.owned_begin.data();
   // The frames, unless the node loop wrote them (ParticleRun::frames_current), and the virial.
   const bool write_frames = !p.frames_current;
+  const FrameWriter write_frame(state_, frame);
 #pragma omp parallel num_threads(threads_)
   {
     // Thread tid takes the parts tid, tid + nt, …: its own one, unless the runtime gave fewer
@@ -1073,8 +1061,7 @@ void Simulation::bond_forces() {
       for (std::size_t t = tid; t < parts; t += nt) {
         for (std::size_t k = owned_begin[t]; k < owned_begin[t + 1]; ++k) {
           const std::uint32_t i = owned[k];
-          if (write_frames)
-            write_frame(frame + kFrame * i, qw[i], qx[i], qy[i], qz[i], x[i], y[i], z[i]);
+          if (write_frames) write_frame(i);
           if (stress_on)
             std::fill(stress + kStressComponents * i, stress + kStressComponents * (i + 1), 0.0);
         }
@@ -1506,17 +1493,8 @@ void Simulation::advance_rotation_block(std::size_t blk, std::size_t lo, std::si
   if (commit) {
     // The frames of the next bond loop (ParticleRun::frames_current), while q and x of these
     // particles are in this core's cache.
-    const double* x = state_.x.data();
-    const double* y = state_.y.data();
-    const double* z = state_.z.data();
-    const double* qw = state_.qw.data();
-    const double* qx = state_.qx.data();
-    const double* qy = state_.qy.data();
-    const double* qz = state_.qz.data();
-    double* frame = p.frame.data();
-    for (std::size_t i = lo; i < hi; ++i)
-      write_frame(frame + ParticleRun::kFrameStride * i, qw[i], qx[i], qy[i], qz[i], x[i], y[i],
-                  z[i]);
+    const FrameWriter write_frame(state_, p.frame.data());
+    for (std::size_t i = lo; i < hi; ++i) write_frame(i);
   }
 }
 

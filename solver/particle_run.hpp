@@ -60,9 +60,10 @@ struct ParticleRun {
   // partition_bond_work): slabs [slab_split[c][t], slab_split[c][t+1]) of colour c (the c-th,
   // (c+2)-th … slab counted from 0) go to thread t, contiguous and about equal in bonds, and
   // the particles owned[owned_begin[t] … owned_begin[t+1]) are the ones whose lowest slab is
-  // thread t's: t writes their frames and reads back their loads, so a particle's blocks stay
-  // in the cache of the core that uses them (dynamic slabs and static particle blocks made the
-  // frame copy 4× dearer on two threads than on one).
+  // thread t's: t reads back their loads (and writes their frames when they are not current),
+  // and the node loop gives their blocks to t (Simulation::assign_node_blocks), so a particle's
+  // blocks stay in the cache of the core that uses them (dynamic slabs and static particle
+  // blocks made the frame copy 4× dearer on two threads than on one).
   int partition_threads = 0;
   std::array<std::vector<std::size_t>, 2> slab_split;
   std::vector<std::uint32_t> owned;

@@ -447,22 +447,25 @@ bool Simulation::advance(bool record, bool commit) {
       }
     }
   };
+  // Inside a parallel region: f(blk, lo, hi) for each block of the calling thread.  Thread tid
+  // takes the parts tid, tid + nt, …: its own one, unless the runtime gave fewer threads than
+  // asked.
+  const auto for_own_blocks = [&](const auto& f) {
+    const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
+    const std::size_t tid = static_cast<std::size_t>(omp_get_thread_num());
+    for (std::size_t u = tid; u < parts; u += nt) {
+      for (std::size_t q = node_block_begin[u]; q < node_block_begin[u + 1]; ++q) {
+        const std::size_t blk = node_blocks[q], lo = blk * kBlock;
+        f(blk, lo, std::min(n, lo + kBlock));
+      }
+    }
+  };
   // Without prescribed motions nothing reads v_{n+1/2} before the node loop, which then computes
-  // it block by block (one pass over the nodes and one parallel region fewer).  Thread tid takes
-  // the parts tid, tid + nt, …: its own one, unless the runtime gave fewer threads than asked.
+  // it block by block (one pass over the nodes and one parallel region fewer).
   const bool velocity_in_node_loop = motions_.empty();
   if (!velocity_in_node_loop) {
 #pragma omp parallel num_threads(threads_)
-    {
-      const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
-      const std::size_t tid = static_cast<std::size_t>(omp_get_thread_num());
-      for (std::size_t u = tid; u < parts; u += nt) {
-        for (std::size_t q = node_block_begin[u]; q < node_block_begin[u + 1]; ++q) {
-          const std::size_t lo = node_blocks[q] * kBlock;
-          free_velocity(lo, std::min(n, lo + kBlock));
-        }
-      }
-    }
+    for_own_blocks([&](std::size_t, std::size_t lo, std::size_t hi) { free_velocity(lo, hi); });
   }
 
   // Prescribed motions: impose v_{n+1/2}; the reaction is the force that produced it.
@@ -580,35 +583,28 @@ bool Simulation::advance(bool record, bool commit) {
   const bool rotating = rot_ != nullptr;
   const bool tracking = rotating && rot_->contacts;  // the neighbour list's skin check
 #pragma omp parallel num_threads(threads_)
-  {
-    const std::size_t nt = static_cast<std::size_t>(omp_get_num_threads());
-    const std::size_t tid = static_cast<std::size_t>(omp_get_thread_num());
-    for (std::size_t u = tid; u < parts; u += nt)
-      for (std::size_t q = node_block_begin[u]; q < node_block_begin[u + 1]; ++q) {
-        const std::size_t blk = node_blocks[q];
-        const std::size_t lo = blk * kBlock, hi = std::min(n, lo + kBlock);
-        if (velocity_in_node_loop) free_velocity(lo, hi);
-        double old2 = 0.0, cross = 0.0, new2 = 0.0;  // Σ m|v−|², Σ m v−·v+, Σ m|v+|²
-        int bad = 0;
-        for (std::size_t i = lo; i < hi; ++i) {
-          old2 += mass[i] * (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]);
-          cross += mass[i] * (vx[i] * nx[i] + vy[i] * ny[i] + vz[i] * nz[i]);
-          new2 += mass[i] * (nx[i] * nx[i] + ny[i] * ny[i] + nz[i] * nz[i]);
-          if (commit) {
-            px[i] += dt * nx[i];
-            py[i] += dt * ny[i];
-            pz[i] += dt * nz[i];
-          }
-          bad |= !std::isfinite(nx[i] + ny[i] + nz[i]);
-        }
-        block_old2_[blk] = old2;
-        block_kinetic_[blk] = cross;
-        block_new2_[blk] = new2;
-        block_bad_[blk] = bad;
-        if (rotating) advance_rotation_block(blk, lo, hi, commit);
-        if (tracking && commit) track_displacement_block(blk, lo, hi);
+  for_own_blocks([&](std::size_t blk, std::size_t lo, std::size_t hi) {
+    if (velocity_in_node_loop) free_velocity(lo, hi);
+    double old2 = 0.0, cross = 0.0, new2 = 0.0;  // Σ m|v−|², Σ m v−·v+, Σ m|v+|²
+    int bad = 0;
+    for (std::size_t i = lo; i < hi; ++i) {
+      old2 += mass[i] * (vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]);
+      cross += mass[i] * (vx[i] * nx[i] + vy[i] * ny[i] + vz[i] * nz[i]);
+      new2 += mass[i] * (nx[i] * nx[i] + ny[i] * ny[i] + nz[i] * nz[i]);
+      if (commit) {
+        px[i] += dt * nx[i];
+        py[i] += dt * ny[i];
+        pz[i] += dt * nz[i];
       }
-  }
+      bad |= !std::isfinite(nx[i] + ny[i] + nz[i]);
+    }
+    block_old2_[blk] = old2;
+    block_kinetic_[blk] = cross;
+    block_new2_[blk] = new2;
+    block_bad_[blk] = bad;
+    if (rotating) advance_rotation_block(blk, lo, hi, commit);
+    if (tracking && commit) track_displacement_block(blk, lo, hi);
+  });
   if (rotating) sum_rotation_blocks();
   if (rotating && commit) prun_->frames_current = true;
   if (tracking && commit) {

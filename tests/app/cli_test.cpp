@@ -680,6 +680,7 @@ TEST_CASE("the particle bond loop gives the same bits in lanes of 2, 4 and 8", "
   std::vector<std::string> sets{"sse2"};
   if (flags.find(" avx ") != std::string::npos) sets.push_back("avx");
   if (flags.find(" avx512f ") != std::string::npos) sets.push_back("avx512");
+  if (sets.size() == 1) WARN("this CPU has neither AVX nor AVX-512F: no lane widths to compare");
   const std::string silc = std::string(LDEM_SOURCE_DIR) + "/validation/impact_breakage/silc.toml";
   for (const std::string& set : sets) {
     setenv("LDEM_LANES", set.c_str(), 1);
