@@ -14,8 +14,9 @@ record jumps, as `metrics.model_at` reads a model). SPLIT "pre" = calibrate on t
 rest (test_kinds.py's split); "all" = calibrate on the whole curve (no held-out part: the score is the
 calibration error with the parameter penalty). Their outcome is reported in README.md as measured, failures
 included. With --check (the ctest validation/loop_blind) the run fails when a trial README.md records as right
-goes wrong, or a recovered softening kink leaves 0.3 ± 0.05; the two recorded failures (KNOWN_WRONG) are printed
-but do not fail it.
+goes wrong, a recovered softening kink leaves 0.3 ± 0.05 or a recovered compliance leaves ±25 %; the two
+recorded failures (KNOWN_WRONG) are printed but do not fail it. The loop runs on the lattice the data were made
+on (test_kinds.KINDS[kind]["resolution"], "test" where none is given).
 """
 
 import argparse
@@ -50,9 +51,12 @@ TRIALS = [
     ("brazilian_disc", "compliance", "disc"),
 ]
 # The trials README.md records as wrong (a post-peak effect calibrated on the rising branch; the L-panel's
-# snap-throughs taken for compliance): printed, not checked.
+# homogeneous lattice, whose post-peak branch the load increments pick): printed, not checked.
 KNOWN_WRONG = {("wedge_splitting", "softening_shape", "pre"), ("l_shaped_panel", "softening_shape", "all")}
 PSI_TOLERANCE = 0.05  # recovered 0.296 in both right softening trials; 0.05 is a sixth of the planted value
+# a planted machine compliance: the self-test's accuracy (tests/loop/test_selftest.py, ±25 %); recovered −1.3 %
+# (disc) and +3.1 % (L-panel) on 2026-12-22
+COMPLIANCE_TOLERANCE = 0.25
 SPLITS = {"pre": kinds.SPLIT, "all": 'calibration = [{ data = "curve" }]\nheld_out = []',
           "disc": kinds.KINDS["brazilian_disc"]["split"]}
 
@@ -93,7 +97,7 @@ def main():
     ap.add_argument("--only", default="", help="comma-separated KIND:EFFECT:SPLIT")
     ap.add_argument("--work", default=None, help="keep the datasets and reports here (default: a temporary folder)")
     ap.add_argument("--check", action="store_true",
-                    help="exit 1 if a trial recorded as right goes wrong (see KNOWN_WRONG, PSI_TOLERANCE)")
+                    help="exit 1 if a trial recorded as right goes wrong (see KNOWN_WRONG, PSI_TOLERANCE, COMPLIANCE_TOLERANCE)")
     a = ap.parse_args()
     trials = [tuple(t.split(":")) for t in a.only.split(",")] if a.only else TRIALS
     work = a.work or tempfile.mkdtemp(prefix="ldem_loop_blind_")
@@ -103,8 +107,11 @@ def main():
             t0 = time.time()
             folder = os.path.join(work, f"{kind}_{effect}_{split}")
             pname, pval = make(folder, os.path.join(work, "truth"), a.ldem, kind, effect, split)
-            rep = run_loop(folder, a.ldem, os.path.join(folder, "out"), jobs=2, resolution="test",
-                           log=lambda *m: None)
+            # the loop on the lattice the data were made on (as test_kinds.py does): a coarser one cannot
+            # reproduce the record, whatever its parameters (the L-panel's test lattice also breaks bars at the
+            # clamped edge's corner)
+            rep = run_loop(folder, a.ldem, os.path.join(folder, "out"), jobs=2,
+                           resolution=kinds.KINDS[kind].get("resolution", "test"), log=lambda *m: None)
             sel = rep["selected_effects"]
             got = None
             if pname:
@@ -133,6 +140,9 @@ def main():
             failures.append(f"{kind} {effect} {split}: selected {sel}")
         elif effect == "softening_shape" and (got is None or abs(got - pval) > PSI_TOLERANCE):
             failures.append(f"{kind} {effect} {split}: psi {got} against {pval} +- {PSI_TOLERANCE}")
+        elif effect == "compliance" and (got is None or abs(got / pval - 1.0) > COMPLIANCE_TOLERANCE):
+            failures.append(f"{kind} {effect} {split}: compliance {got} m/N against {pval} m/N "
+                            f"+- {100 * COMPLIANCE_TOLERANCE:.0f} %")
     for f in failures:
         print("REGRESSION:", f)
     print("check:", "failed" if failures else "every trial recorded as right is right")
