@@ -16,6 +16,11 @@ set_tests_properties(loop/cli_errors PROPERTIES TIMEOUT 60)
 add_test(NAME loop/nothing_to_fit COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_nothing_to_fit.py $<TARGET_FILE:ldem>)
 set_tests_properties(loop/nothing_to_fit PROPERTIES TIMEOUT 120)
 
+# LEFM: the elastic CMOD compliance of the loop's notched beam on its three lattices against Tada's formula
+# (three small elastic runs, ~1 s).
+add_test(NAME loop/cmod_compliance COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_cmod_compliance.py $<TARGET_FILE:ldem>)
+set_tests_properties(loop/cmod_compliance PROPERTIES TIMEOUT 120)
+
 # Two real quasi-static runs against the scaled reference run (~30 s).
 add_test(NAME loop/scaling COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_scaling.py $<TARGET_FILE:ldem>)
 set_tests_properties(loop/scaling PROPERTIES LABELS slow TIMEOUT 300)
