@@ -41,6 +41,7 @@ std::unique_ptr<QuasiStaticSolver> make_solver(const Model& model) {
   s.steps = q.steps;
   s.max_iterations = q.max_iterations;
   s.tolerance = q.tolerance;
+  s.event_bars = q.event_bars;
   s.control_nodes = lookup(q.control_nodes, "control_nodes");
   if (!q.control_reference.empty()) {
     s.control_reference = lookup(q.control_reference, "control_reference");

@@ -1214,7 +1214,7 @@ void read_quasi_static(const TableReader& top, CaseSpec& spec) {
       "a [quasi_static] table (steps, control_nodes, control_component, final_control): "
       "method = \"quasi_static\" needs it");
   t.allow({"steps", "control_nodes", "control_reference", "control_component", "final_control",
-           "max_iterations", "tolerance"});
+           "max_iterations", "tolerance", "event_bars"});
   QuasiStaticSpec& q = spec.quasi_static;
   if (const auto n = t.optional_integer("steps")) {
     q.steps = to_int_in(t, "steps", *n, 1, "the number of control steps");
@@ -1234,6 +1234,10 @@ void read_quasi_static(const TableReader& top, CaseSpec& spec) {
   q.tolerance = t.number_or("tolerance", q.tolerance);
   t.check(q.tolerance > 0.0 && q.tolerance < 1.0, "tolerance",
           "is out of range: the relative out-of-balance force at convergence must lie in (0, 1)");
+  if (const auto n = t.optional_integer("event_bars")) {
+    q.event_bars = to_int_in(t, "event_bars", *n, 0,
+                             "the bars allowed to pass their peak strain in one sub-step (0: off)");
+  }
 }
 
 void read_solver(const TableReader& top, CaseSpec& spec) {

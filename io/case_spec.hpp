@@ -45,6 +45,7 @@ struct QuasiStaticSpec {
   double final_control = 0.0;  // [m], ≠ 0
   int max_iterations = 100;
   double tolerance = 1e-4;
+  int event_bars = 0;  // 0: equal steps; k > 0: steps split so that at most k bars peak in each
 };
 
 // The particle-bond front end ([particles], the alternative to [lattice]; docs/case_reference.md).

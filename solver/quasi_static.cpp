@@ -57,6 +57,12 @@ struct QuasiStaticSolver::Impl {
   std::size_t anderson_count = 0, anderson_oldest = 0;
   // Iteration state.
   std::vector<double> factor;  // secant ratio of each bar in the current solve
+  // Event steps (settings.event_bars > 0): the committed secant ratios and strains, the control
+  // they belong to, and the scratch of the bars' predicted fractions of the step to their peaks.
+  std::vector<double> committed_factor, committed_strain, event_fraction;
+  std::vector<double> strain_rate;  // d strain / d control over the last committed sub-step
+  bool have_rate = false;
+  double committed_control = 0.0;
   std::vector<double> trial_history;
   std::vector<double> trial_min_history;  // compressive failure only: trial ε_min of each bar
   std::vector<double> strain;
@@ -364,6 +370,9 @@ QuasiStaticSolver::QuasiStaticSolver(const Network& net, QuasiStaticSettings set
   reading_.reaction.assign(motions_.size(), 0.0);
   reading_.displacement.assign(motions_.size() + 3 * probes_.size(), 0.0);
   measure();
+  m.committed_factor = m.factor;
+  m.committed_strain = m.strain;
+  m.strain_rate.assign(m.bars, 0.0);
 }
 
 QuasiStaticSolver::~QuasiStaticSolver() {
@@ -377,7 +386,8 @@ std::size_t QuasiStaticSolver::free_dofs() const {
   return static_cast<std::size_t>(impl_->kff.rows());
 }
 
-bool QuasiStaticSolver::solve_to(double target, int& iterations, double& residual) {
+bool QuasiStaticSolver::solve_to(double target, int& iterations, double& residual,
+                                 std::size_t stop_above_fresh) {
   Impl& m = *impl_;
   const Bars& bars = net_.bars;
   const auto& C = settings_.control_nodes;
@@ -606,6 +616,16 @@ bool QuasiStaticSolver::solve_to(double target, int& iterations, double& residua
       r2 += r * r;
     }
     residual = f2 > 0.0 ? std::sqrt(r2 / f2) : std::sqrt(r2);
+    // Event steps: a trial in which more bars than allowed pass their peak will be split; its
+    // first iterate already says where (event_steps_to), so the iteration stops here.
+    if (stop_above_fresh != kNoStop) {
+      std::size_t fresh = 0;
+      for (std::size_t b = 0; b < m.bars; ++b) {
+        const double peak = bars.peak_strain[b];
+        fresh += state_.max_strain[b] <= peak && m.trial_history[b] > peak;
+      }
+      if (fresh > stop_above_fresh) return false;
+    }
     if (residual <= settings_.tolerance || change == 0.0) return true;
     // Anderson step on the softening excess: g = G(h_in) (this iteration's trial history),
     // f = g − h_in; the next iterate mixes the last differences so that the linearised residual
@@ -783,15 +803,118 @@ QuasiStaticStep QuasiStaticSolver::advance() {
   const double end = settings_.final_control * static_cast<double>(step_ + 1) /
                      static_cast<double>(settings_.steps);
   double residual = 0.0;
-  rec.converged = solve_to(end, rec.iterations, residual);
+  if (settings_.event_bars <= 0) {
+    rec.converged = solve_to(end, rec.iterations, residual);
+    commit(end);
+  } else {
+    rec.converged = event_steps_to(end, rec.iterations, residual);
+  }
   rec.residual = residual;
-  commit(end);
   ++step_;
   state_.step = step_;
   measure();
   rec.load_factor = m.lambda;
   rec.control = end;
   return rec;
+}
+
+bool QuasiStaticSolver::event_steps_to(double end, int& iterations, double& residual) {
+  Impl& m = *impl_;
+  const Bars& bars = net_.bars;
+  const auto k = static_cast<std::size_t>(settings_.event_bars);
+  // Each sub-step ends where the linear prediction puts the next event (the k-th bar reaching
+  // its peak strain), so the committed states sample the load just before and just after each
+  // event.  A sub-step is never shorter than kShortest of the final control: bars that peak
+  // within it are one event (a cascade at a fixed control, or bars peaking together in a
+  // symmetric structure), solved at one control value.  A trial in which more than k bars peak
+  // is split where the prediction puts the k-th (kPredictedSplits times), then halved, at most
+  // kMaxSplits times in all.
+  constexpr double kShortest = 1e-5;
+  constexpr int kMaxSplits = 40;
+  constexpr int kPredictedSplits = 3;
+  const double shortest = kShortest * std::abs(settings_.final_control);
+  const double direction = end >= m.committed_control ? 1.0 : -1.0;
+  // The k-th smallest of m.event_fraction: where the k-th bar reaches its peak strain.
+  auto kth_fraction = [&] {
+    std::nth_element(m.event_fraction.begin(), m.event_fraction.begin() + (k - 1),
+                     m.event_fraction.end());
+    return m.event_fraction[k - 1];
+  };
+  bool converged = true;
+  for (;;) {
+    const double from = m.committed_control;
+    double goal = end;
+    // Predicted next events: each bar below its peak strain reaches it, at the strain rate of the
+    // last committed sub-step, after (ε_p − ε)/rate of control.
+    if (m.have_rate) {
+      m.event_fraction.clear();
+      const double length = std::abs(end - from);
+      for (std::size_t b = 0; b < m.bars; ++b) {
+        const double peak = bars.peak_strain[b];
+        if (state_.max_strain[b] > peak) continue;
+        const double rate = m.strain_rate[b] * direction;
+        if (rate <= 0.0) continue;
+        const double to_peak = (peak - m.committed_strain[b]) / rate;
+        if (to_peak < length) m.event_fraction.push_back(std::max(to_peak, 0.0) / length);
+      }
+      if (m.event_fraction.size() >= k) {
+        const double f = kth_fraction();
+        goal = from + direction * std::max(f * std::abs(end - from), shortest);
+      }
+      if (direction * (goal - end) > 0.0) goal = end;
+    }
+    int splits = 0;
+    bool last_split = false;  // the trial is at the shortest sub-step: accepted as it is
+    for (;;) {
+      int its = 0;
+      const bool may_split = splits < kMaxSplits && !last_split;
+      const bool ok = solve_to(goal, its, residual, may_split ? k : kNoStop);
+      iterations += its;
+      // Bars that pass their peak strain in this trial for the first time, and the fraction of
+      // the sub-step at which each reaches it, linear between the committed and trial strains.
+      m.event_fraction.clear();
+      for (std::size_t b = 0; b < m.bars; ++b) {
+        const double peak = bars.peak_strain[b];
+        if (state_.max_strain[b] > peak || m.trial_history[b] <= peak) continue;
+        const double e0 = m.committed_strain[b], e1 = m.strain[b];
+        m.event_fraction.push_back(e1 > e0 ? std::clamp((peak - e0) / (e1 - e0), 0.0, 1.0) : 0.0);
+      }
+      double split = 1.0;
+      if (m.event_fraction.size() > k && may_split) {
+        // The linear prediction first; where bars interact (a cascade) it may not separate the
+        // events: then halving, down to the shortest sub-step.
+        split = splits < kPredictedSplits ? kth_fraction() : 0.5;
+        const double length = std::abs(goal - from);
+        if (split < 1.0 && split * length < shortest) {
+          split = std::min(1.0, shortest / length);
+          last_split = true;
+        }
+        if (split >= 1.0) {
+          // Nothing to split (the sub-step is the shortest): this trial stopped at its first
+          // iterates, so it is solved again, to convergence.
+          last_split = true;
+          continue;
+        }
+      }
+      if (split >= 1.0) {
+        converged = converged && ok;
+        break;
+      }
+      m.factor = m.committed_factor;  // the next trial starts from the committed state
+      goal = from + split * (goal - from);
+      ++splits;
+    }
+    commit(goal);
+    const double inverse = 1.0 / (goal - from);
+    for (std::size_t b = 0; b < m.bars; ++b) {
+      m.strain_rate[b] = (m.strain[b] - m.committed_strain[b]) * inverse;
+    }
+    m.have_rate = true;
+    m.committed_factor = m.factor;
+    m.committed_strain = m.strain;
+    m.committed_control = goal;
+    if (goal == end) return converged;
+  }
 }
 
 std::vector<double> QuasiStaticSolver::bar_damage() const {

@@ -58,6 +58,13 @@ struct QuasiStaticSettings {
   // (validation/quasi_static/compare_explicit.py).
   int max_iterations = 100;
   double tolerance = 1e-4;  // relative out-of-balance force at convergence
+  // Event steps: when k > 0, a step in which more than k bars would pass their peak strain is
+  // split where the k-th is predicted to reach it (quasi_static.cpp, event_steps_to), so that
+  // the bars soften one event at a time whatever the increment; each sub-step is committed, the
+  // outputs keep one record per step.  0: equal increments only.  With a coarse lattice the
+  // branch a softening structure follows can otherwise depend on the increment
+  // (validation/quasi_static/event_steps: with a tight tolerance, 1.3 % against 12 %).
+  int event_bars = 0;
   std::vector<std::uint32_t> control_nodes, control_reference;  // C and R (R may be empty)
   int control_component = 0;
   double final_control = 0.0;                                // [m], ≠ 0
@@ -111,7 +118,13 @@ class QuasiStaticSolver {
  private:
   struct Impl;
   // Solves the increment to `target` from the committed state; false if not converged.
-  bool solve_to(double target, int& iterations, double& residual);
+  // stop_above_fresh: return false as soon as more bars than this pass their peak strain
+  // (kNoStop: iterate to convergence or max_iterations).
+  static constexpr std::size_t kNoStop = static_cast<std::size_t>(-1);
+  bool solve_to(double target, int& iterations, double& residual,
+                std::size_t stop_above_fresh = kNoStop);
+  // The step to `end` in event sub-steps (settings.event_bars > 0), each solved and committed.
+  bool event_steps_to(double end, int& iterations, double& residual);
   void commit(double target);
   void measure();
   const Network& net_;

@@ -50,6 +50,12 @@ add_test(NAME validation/quasi_static_vs_explicit
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/validation/quasi_static/compare_explicit.py
                  $<TARGET_FILE:ldem> --out ${CMAKE_BINARY_DIR}/validation_quasi_static)
 set_tests_properties(validation/quasi_static_vs_explicit PROPERTIES LABELS slow TIMEOUT 300)
+# Event steps (quasi_static.event_bars) on an L-panel whose post-peak branch equal steps pick by their size: the
+# peaks of two final controls 2 % apart agree within 2 % (two ~23 s runs and four short ones).
+add_test(NAME validation/quasi_static_event_steps
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/validation/quasi_static/event_steps/run.py
+                 $<TARGET_FILE:ldem> --check --out ${CMAKE_BINARY_DIR}/validation_event_steps)
+set_tests_properties(validation/quasi_static_event_steps PROPERTIES LABELS slow TIMEOUT 300)
 
 # Seed 000's refractory tests (validation/refractory), tiny version: both failure criteria on
 # the Brazilian, compression and three-point bending specimens with R 0.5-2 mm; the ledgers

@@ -669,3 +669,17 @@ TEST_CASE("case file: every repository case reads back from its resolved TOML", 
     CHECK(b.name == "resolved");
   }
 }
+
+TEST_CASE("case file: quasi_static.event_bars", "[io][case]") {
+  namespace fs = std::filesystem;
+  std::ifstream in(fs::path(LDEM_SOURCE_DIR) / "cases/06_three_point_bending/case.toml");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  REQUIRE(!text.empty());
+  CHECK(parse_case_text(text, "case.toml").quasi_static.event_bars == 0);  // off by default
+  CHECK(parse_case_text(text, "case.toml", {"quasi_static.event_bars=2"}).quasi_static.event_bars ==
+        2);
+  CHECK_THAT(error_of(text, {"quasi_static.event_bars=-1"}),
+             Contains("quasi_static.event_bars = -1 is out of range") &&
+                 Contains("must be an integer in [0,"));
+  CHECK_THAT(error_of(text, {"quasi_static.event_bars=0.5"}), Contains("quasi_static.event_bars"));
+}

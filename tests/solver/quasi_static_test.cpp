@@ -149,6 +149,72 @@ TEST_CASE("quasi-static pull to failure dissipates the crack plane's G_f A",
                                          << e.fracture_law / expected << " G_f A");
 }
 
+TEST_CASE("quasi-static event steps change nothing where no bar peaks, and keep the energy bound",
+          "[solver][quasi_static][fracture]") {
+  // event_bars = 1 (QuasiStaticSettings): a step is split where the next bar reaches its peak
+  // strain.  (1) An elastic pull (no bar near ε_p) has no event: the same bits as equal steps.
+  // (2) The block pull of the test above in 10 steps with events: W − U stays at or above the law's
+  // dissipation (1e-6 of the work, as above) and the plane dissipates G_f·A within 10 %, as with
+  // 400 equal steps.  That the events make a softening lattice's curve independent of the
+  // increment is shown on an L-panel in validation/quasi_static/event_steps (too slow here).
+  {
+    const LatticeModel m = build_cubic_lattice(test::box(6, 3, 2, 5e-5), test::pmma());
+    std::vector<PrescribedMotion> bc;
+    for (int c = 0; c < 3; ++c) bc.push_back(motion(m, "x_min", c, 0.0));
+    bc.push_back(motion(m, "x_max", 0, 1.0));
+    auto run = [&](int event_bars) {
+      QuasiStaticSettings s;
+      s.steps = 4;
+      s.event_bars = event_bars;
+      s.control_nodes = m.node_sets.at("x_max");
+      s.control_component = 0;
+      s.final_control = 5e-9;
+      QuasiStaticSolver qs(m.network, s, bc, {}, {});
+      while (!qs.finished()) qs.advance();
+      return qs.reading().reaction.back();
+    };
+    CHECK(run(1) == run(0));
+  }
+  const double lc = 5e-5, gf = 352.3, weak_gf = 0.5 * gf;
+  const int n = 3;
+  MaterialSpec mat = test::pmma();
+  mat.peak_strain = FieldSpec::constant_value(0.0);
+  mat.failure_factor = FieldSpec::constant_value(0.025 / std::sqrt(gf / ((1 - 0.0625) * kE)));
+  mat.fracture_energy.kind = FieldSpec::Kind::tabulated;
+  mat.fracture_energy.axis = 0;
+  mat.fracture_energy.positions = {0.0,      2.9 * lc, 3.0 * lc, 3.5 * lc,
+                                   3.6 * lc, 4.4 * lc, 4.5 * lc, 6 * lc};
+  mat.fracture_energy.values = {gf, gf, weak_gf, weak_gf, gf, gf, 2.5 * gf, 2.5 * gf};
+  LatticeSpec spec = test::box(6, n, n, lc);
+  for (int axis = 0; axis < 3; ++axis) spec.symmetry.push_back({axis, 0});
+  const LatticeModel m = build_cubic_lattice(spec, mat);
+  std::vector<PrescribedMotion> bc = mirror_motions(m);
+  bc.push_back(motion(m, "x_max", 0, 1.0));
+  QuasiStaticSettings s;
+  s.steps = 10;
+  s.event_bars = 1;
+  s.control_nodes = m.node_sets.at("x_max");
+  s.control_component = 0;
+  s.final_control = 0.15 * 6 * lc;
+  QuasiStaticSolver qs(m.network, s, bc, {}, {});
+  while (!qs.finished()) qs.advance();
+  double plane = 0.0;
+  for (std::size_t b = 0; b < m.network.bars.size(); ++b) {
+    const double mx = 0.5 * (m.network.nodes.x[m.network.bars.node_a[b]] +
+                             m.network.nodes.x[m.network.bars.node_b[b]]);
+    if (mx > 2.95 * lc && mx < 3.55 * lc && m.network.bars.kind[b] != BarKind::mirror) {
+      plane += m.network.bars.law(b).dissipated_energy(qs.state().max_strain[b],
+                                                       m.network.bars.rest_length[b]);
+    }
+  }
+  const double expected = weak_gf * n * n * lc * lc;
+  const EnergyLedger& e = qs.ledger();
+  INFO("crack plane " << plane / expected << " G_f A; law " << e.fracture_law / expected
+                      << ", W - U " << e.fracture / expected);
+  CHECK(plane == Approx(expected).epsilon(0.10));
+  CHECK(e.fracture >= e.fracture_law - 1e-6 * e.max_external_work);
+}
+
 TEST_CASE("quasi-static solver refuses what it cannot scale or solve", "[solver][quasi_static]") {
   const LatticeModel m = build_cubic_lattice(test::box(3, 2, 1, 5e-5), test::pmma());
   QuasiStaticSettings s;
