@@ -110,6 +110,10 @@ int main(int argc, char** argv) {
   loop->add_option("--budget", loop_budget, "Loop time budget of --resolution auto [min]")
       ->check(CLI::PositiveNumber);
   loop->add_option("--effects", loop_effects, "Comma-separated subset of the candidate effects");
+  bool loop_event_steps = false;
+  loop->add_flag("--event-steps", loop_event_steps,
+                 "Quasi-static runs in event steps (curves independent of the increment; 10-30x "
+                 "slower)");
 
   try {
     app.parse(argc, argv);
@@ -160,6 +164,7 @@ int main(int argc, char** argv) {
                                     loop_resolution,
                                     "--budget",
                                     std::to_string(loop_budget)};
+      if (loop_event_steps) args.push_back("--event-steps");
       if (!loop_effects.empty()) {
         args.push_back("--effects");
         args.push_back(loop_effects);

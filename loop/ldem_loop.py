@@ -38,12 +38,16 @@ def main(argv=None) -> int:
                     help=f"loop time budget of --resolution auto (default {DEFAULT_BUDGET_MIN:g} min)")
     ap.add_argument("--cache", default=None, help="directory of the run cache (default OUT_DIR)")
     ap.add_argument("--effects", default=None, help="comma-separated subset of the candidate effects")
+    ap.add_argument("--event-steps", action="store_true",
+                    help="quasi-static runs in event steps (event_bars = 1, tolerance 1e-6): curves that do not "
+                         "depend on the increment, at 10-30x the run time")
     a = ap.parse_args(argv)
     try:
         if not a.budget > 0:
             ap.error(f"--budget: = {a.budget:g} min must be positive")
         run_loop(a.dataset, a.ldem, a.out, a.jobs, a.resolution, a.cache,
-                 only_effects=a.effects.split(",") if a.effects else None, budget_min=a.budget)
+                 only_effects=a.effects.split(",") if a.effects else None, budget_min=a.budget,
+                 event_steps=a.event_steps)
     except DatasetError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -174,7 +174,7 @@ def _probe_wall(model, l_ch):
 
 
 def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=None, log=print,
-             only_effects=None, budget_min=budget_mod.DEFAULT_BUDGET_MIN):
+             only_effects=None, budget_min=budget_mod.DEFAULT_BUDGET_MIN, event_steps=False):
     """The whole loop. Raises DatasetError / UnsupportedError (exit 2) or SimulationError (exit 1).
     resolution "auto": the finest lattice whose estimated loop time fits budget_min (budget.py)."""
     from dataset import load_dataset   # validation/measured/dataset.py (on sys.path, see ldem_loop.py)
@@ -182,6 +182,8 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
     ds = load_dataset(dataset_dir)
     builder = builder_for(ds.kind)
     if hasattr(builder, "run_loop"):
+        if event_steps:
+            log("  --event-steps: not used by this kind's own loop (its runs are strength tables)")
         # a kind with its own loop (tables of strengths, not curves): ldemloop/strength.py
         return builder.run_loop(ds, ldem, out_dir, jobs=jobs, resolution=resolution, cache_dir=cache_dir, log=log,
                                 only_effects=only_effects, budget_min=budget_min)
@@ -209,7 +211,7 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
                                    start["tensile_strength"] / start["young_modulus"], ft_min / e_max, builder)
         g.run_control = {"steps": steps, "final_cmod_normalised": fc, "reference_E": E_REF,
                          "reference_peak_strain": EPS_REF}
-        return g, SpecimenModel(spec, builder, g, runner, fc, steps, density)
+        return g, SpecimenModel(spec, builder, g, runner, fc, steps, density, event_steps)
 
     choice = None
     if resolution == "auto":

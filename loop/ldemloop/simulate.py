@@ -186,19 +186,47 @@ class Runner:
         return curve
 
 
+# Event steps (ldem_loop.py --event-steps): every quasi-static run splits its steps at the bars' peaks
+# (quasi_static.event_bars = 1) and converges to EVENT_TOLERANCE, so that a coarse lattice's curve does not
+# depend on the increment (validation/quasi_static/event_steps: 1.3 % against 12 % on an L-panel, at 10–30x
+# the run time).
+EVENT_TOLERANCE = 1e-6
+
+
+def with_event_steps(text: str) -> str:
+    """A builder's case text with event steps: event_bars = 1 and tolerance = EVENT_TOLERANCE in its
+    [quasi_static] table (replacing the builder's tolerance)."""
+    out, table = [], None
+    for line in text.split("\n"):
+        head = line.strip()
+        if head.startswith("["):
+            table = head
+        if table == "[quasi_static]" and head.startswith("tolerance") and "=" in head:
+            continue
+        out.append(line)
+        if head == "[quasi_static]":
+            out += ["event_bars = 1", f"tolerance = {EVENT_TOLERANCE!r}"]
+    if "[quasi_static]" not in (l.strip() for l in out):
+        raise ValueError("event steps: the builder's case has no [quasi_static] table")
+    return "\n".join(out)
+
+
 class SpecimenModel:
     """The simulated test of one specimen on a grid of shape parameters, scaled to any E and f_t."""
 
     def __init__(self, name, builder, geometry, runner: Runner, final_control: float, steps: int,
-                 density: float):
+                 density: float, event_steps: bool = False):
         self.name, self.builder, self.g, self.runner = name, builder, geometry, runner
         self.final_control, self.steps, self.density = final_control, steps, density
+        self.event_steps = event_steps
 
     def _case(self, l_ch: float, shape: dict) -> tuple:
         # a builder's base shape (e.g. the bars' crushing in a compression test) under the effect's own values
         shape = {**getattr(self.builder, "base_shape", {}), **shape}
         mat = material_toml(l_ch, shape, self.g, self.density)
         text = self.builder.case_toml(self.g, f"loop_{self.name}", mat, self.final_control, self.steps)
+        if self.event_steps:
+            text = with_event_steps(text)
         return text, (lambda d: self.builder.read(d, self.g))
 
     def runs_for(self, l_ch: float, shape_grid: dict) -> list:

@@ -1,6 +1,10 @@
 # The loop of issue 6 (loop/): metric unit tests, the scaling check, the self-test, the CLI's error paths.
 set(LOOP_PY /usr/bin/python3)
 
+# --event-steps: every curve builder's case gets event_bars = 1 and the tight tolerance, once (no simulation, < 1 s).
+add_test(NAME loop/event_steps COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_event_steps.py)
+set_tests_properties(loop/event_steps PROPERTIES TIMEOUT 60)
+
 # Metrics and residual statistics against hand-computed values (no simulation, < 2 s).
 add_test(NAME loop/metrics COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_metrics.py)
 set_tests_properties(loop/metrics PROPERTIES TIMEOUT 60)

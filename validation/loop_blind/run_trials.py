@@ -61,12 +61,13 @@ SPLITS = {"pre": kinds.SPLIT, "all": 'calibration = [{ data = "curve" }]\nheld_o
           "disc": kinds.KINDS["brazilian_disc"]["split"]}
 
 
-def make(folder, cache, ldem, kind, effect, split):
+def make(folder, cache, ldem, kind, effect, split, event_steps=False):
     """The synthetic dataset; returns (parameter name, planted value) or (None, None)."""
     k = kinds.KINDS[kind]
     b = builder_for(kind)
     g = b.geometry(k["spec"], k["load"], k.get("resolution", "test"))
-    model = SpecimenModel("synthetic", b, g, Runner(ldem, cache, 2), k["final"], kinds.STEPS, 2400.0)
+    model = SpecimenModel("synthetic", b, g, Runner(ldem, cache, 2), k["final"], kinds.STEPS, 2400.0,
+                          event_steps)
     shape, pname, pval = SHAPES.get(effect, ({}, None, None))
     c = model.direct(kinds.E_TRUE, kinds.F_T_TRUE, kinds.G_F_TRUE, shape)
     x = c.channels[k["x"][0]]
@@ -96,6 +97,8 @@ def main():
     ap.add_argument("ldem")
     ap.add_argument("--only", default="", help="comma-separated KIND:EFFECT:SPLIT")
     ap.add_argument("--work", default=None, help="keep the datasets and reports here (default: a temporary folder)")
+    ap.add_argument("--event-steps", action="store_true",
+                    help="data and loop runs in event steps (ldem_loop.py --event-steps)")
     ap.add_argument("--check", action="store_true",
                     help="exit 1 if a trial recorded as right goes wrong (see KNOWN_WRONG, PSI_TOLERANCE, COMPLIANCE_TOLERANCE)")
     a = ap.parse_args()
@@ -106,12 +109,13 @@ def main():
         for kind, effect, split in trials:
             t0 = time.time()
             folder = os.path.join(work, f"{kind}_{effect}_{split}")
-            pname, pval = make(folder, os.path.join(work, "truth"), a.ldem, kind, effect, split)
+            pname, pval = make(folder, os.path.join(work, "truth"), a.ldem, kind, effect, split, a.event_steps)
             # the loop on the lattice the data were made on (as test_kinds.py does): a coarser one cannot
             # reproduce the record, whatever its parameters (the L-panel's test lattice also breaks bars at the
             # clamped edge's corner)
             rep = run_loop(folder, a.ldem, os.path.join(folder, "out"), jobs=2,
-                           resolution=kinds.KINDS[kind].get("resolution", "test"), log=lambda *m: None)
+                           resolution=kinds.KINDS[kind].get("resolution", "test"), log=lambda *m: None,
+                           event_steps=a.event_steps)
             sel = rep["selected_effects"]
             got = None
             if pname:
