@@ -39,6 +39,43 @@ std::vector<PrescribedMotion> mirror_motions(const LatticeModel& m) {
   return out;
 }
 
+// The prismatic block of the explicit test (dynamics_test.cpp): 6 modules, octant with three mirror
+// planes, a weak crack plane at x ∈ [3, 3.5]·Lc made by G_f with ε_p from the failure factor,
+// tougher grip layers; pulled at x_max.
+struct WeakPlaneBlock {
+  double lc = 5e-5, gf = 352.3, weak_gf = 0.5 * 352.3;
+  int n = 3;
+  LatticeModel model;
+  std::vector<PrescribedMotion> bc;
+  WeakPlaneBlock() {
+    MaterialSpec mat = test::pmma();
+    mat.peak_strain = FieldSpec::constant_value(0.0);
+    mat.failure_factor = FieldSpec::constant_value(0.025 / std::sqrt(gf / ((1 - 0.0625) * kE)));
+    mat.fracture_energy.kind = FieldSpec::Kind::tabulated;
+    mat.fracture_energy.axis = 0;
+    mat.fracture_energy.positions = {0.0,      2.9 * lc, 3.0 * lc, 3.5 * lc,
+                                     3.6 * lc, 4.4 * lc, 4.5 * lc, 6 * lc};
+    mat.fracture_energy.values = {gf, gf, weak_gf, weak_gf, gf, gf, 2.5 * gf, 2.5 * gf};
+    LatticeSpec spec = test::box(6, n, n, lc);
+    for (int axis = 0; axis < 3; ++axis) spec.symmetry.push_back({axis, 0});
+    model = build_cubic_lattice(spec, mat);
+    bc = mirror_motions(model);
+    bc.push_back(motion(model, "x_max", 0, 1.0));
+  }
+  // The law's dissipation in the bars of the weak plane.
+  [[nodiscard]] double plane_dissipation(const State& state) const {
+    const Network& net = model.network;
+    double plane = 0.0;
+    for (std::size_t b = 0; b < net.bars.size(); ++b) {
+      const double mx = 0.5 * (net.nodes.x[net.bars.node_a[b]] + net.nodes.x[net.bars.node_b[b]]);
+      if (mx > 2.95 * lc && mx < 3.55 * lc && net.bars.kind[b] != BarKind::mirror) {
+        plane += net.bars.law(b).dissipated_energy(state.max_strain[b], net.bars.rest_length[b]);
+      }
+    }
+    return plane;
+  }
+};
+
 }  // namespace
 
 TEST_CASE("quasi-static solution of an elastic network equals the direct static solve",
@@ -102,21 +139,11 @@ TEST_CASE("quasi-static pull to failure dissipates the crack plane's G_f A",
   // released in that jump — dissipated dynamically in a real test — is the difference (measured:
   // W − U = 1.75 G_f·A against 1.08 G_f·A for the law's dissipation).  Under a CMOD-type control
   // that follows the softening, the two agree (validation/quasi_static).
-  const double lc = 5e-5, gf = 352.3, weak_gf = 0.5 * gf;
-  const int n = 3;
-  MaterialSpec mat = test::pmma();
-  mat.peak_strain = FieldSpec::constant_value(0.0);
-  mat.failure_factor = FieldSpec::constant_value(0.025 / std::sqrt(gf / ((1 - 0.0625) * kE)));
-  mat.fracture_energy.kind = FieldSpec::Kind::tabulated;
-  mat.fracture_energy.axis = 0;
-  mat.fracture_energy.positions = {0.0,      2.9 * lc, 3.0 * lc, 3.5 * lc,
-                                   3.6 * lc, 4.4 * lc, 4.5 * lc, 6 * lc};
-  mat.fracture_energy.values = {gf, gf, weak_gf, weak_gf, gf, gf, 2.5 * gf, 2.5 * gf};
-  LatticeSpec spec = test::box(6, n, n, lc);
-  for (int axis = 0; axis < 3; ++axis) spec.symmetry.push_back({axis, 0});
-  const LatticeModel m = build_cubic_lattice(spec, mat);
-  std::vector<PrescribedMotion> bc = mirror_motions(m);
-  bc.push_back(motion(m, "x_max", 0, 1.0));
+  const WeakPlaneBlock block;
+  const double lc = block.lc, weak_gf = block.weak_gf;
+  const int n = block.n;
+  const LatticeModel& m = block.model;
+  const std::vector<PrescribedMotion>& bc = block.bc;
   QuasiStaticSettings s;
   s.steps = 400;
   s.control_nodes = m.node_sets.at("x_max");
@@ -124,15 +151,7 @@ TEST_CASE("quasi-static pull to failure dissipates the crack plane's G_f A",
   s.final_control = 0.15 * 6 * lc;  // past ε_r of the weak plane's bars
   QuasiStaticSolver qs(m.network, s, bc, {}, {});
   while (!qs.finished()) qs.advance();
-  double plane = 0.0;
-  for (std::size_t b = 0; b < m.network.bars.size(); ++b) {
-    const double mx = 0.5 * (m.network.nodes.x[m.network.bars.node_a[b]] +
-                             m.network.nodes.x[m.network.bars.node_b[b]]);
-    if (mx > 2.95 * lc && mx < 3.55 * lc && m.network.bars.kind[b] != BarKind::mirror) {
-      plane += m.network.bars.law(b).dissipated_energy(qs.state().max_strain[b],
-                                                       m.network.bars.rest_length[b]);
-    }
-  }
+  const double plane = block.plane_dissipation(qs.state());
   const double expected = weak_gf * n * n * lc * lc;
   const EnergyLedger& e = qs.ledger();
   INFO("crack plane " << plane / expected << ", law total " << e.fracture_law / expected
@@ -175,21 +194,11 @@ TEST_CASE("quasi-static event steps change nothing where no bar peaks, and keep 
     };
     CHECK(run(1) == run(0));
   }
-  const double lc = 5e-5, gf = 352.3, weak_gf = 0.5 * gf;
-  const int n = 3;
-  MaterialSpec mat = test::pmma();
-  mat.peak_strain = FieldSpec::constant_value(0.0);
-  mat.failure_factor = FieldSpec::constant_value(0.025 / std::sqrt(gf / ((1 - 0.0625) * kE)));
-  mat.fracture_energy.kind = FieldSpec::Kind::tabulated;
-  mat.fracture_energy.axis = 0;
-  mat.fracture_energy.positions = {0.0,      2.9 * lc, 3.0 * lc, 3.5 * lc,
-                                   3.6 * lc, 4.4 * lc, 4.5 * lc, 6 * lc};
-  mat.fracture_energy.values = {gf, gf, weak_gf, weak_gf, gf, gf, 2.5 * gf, 2.5 * gf};
-  LatticeSpec spec = test::box(6, n, n, lc);
-  for (int axis = 0; axis < 3; ++axis) spec.symmetry.push_back({axis, 0});
-  const LatticeModel m = build_cubic_lattice(spec, mat);
-  std::vector<PrescribedMotion> bc = mirror_motions(m);
-  bc.push_back(motion(m, "x_max", 0, 1.0));
+  const WeakPlaneBlock block;
+  const double lc = block.lc, weak_gf = block.weak_gf;
+  const int n = block.n;
+  const LatticeModel& m = block.model;
+  const std::vector<PrescribedMotion>& bc = block.bc;
   QuasiStaticSettings s;
   s.steps = 10;
   s.event_bars = 1;
@@ -198,15 +207,7 @@ TEST_CASE("quasi-static event steps change nothing where no bar peaks, and keep 
   s.final_control = 0.15 * 6 * lc;
   QuasiStaticSolver qs(m.network, s, bc, {}, {});
   while (!qs.finished()) qs.advance();
-  double plane = 0.0;
-  for (std::size_t b = 0; b < m.network.bars.size(); ++b) {
-    const double mx = 0.5 * (m.network.nodes.x[m.network.bars.node_a[b]] +
-                             m.network.nodes.x[m.network.bars.node_b[b]]);
-    if (mx > 2.95 * lc && mx < 3.55 * lc && m.network.bars.kind[b] != BarKind::mirror) {
-      plane += m.network.bars.law(b).dissipated_energy(qs.state().max_strain[b],
-                                                       m.network.bars.rest_length[b]);
-    }
-  }
+  const double plane = block.plane_dissipation(qs.state());
   const double expected = weak_gf * n * n * lc * lc;
   const EnergyLedger& e = qs.ledger();
   INFO("crack plane " << plane / expected << " G_f A; law " << e.fracture_law / expected
