@@ -370,9 +370,11 @@ QuasiStaticSolver::QuasiStaticSolver(const Network& net, QuasiStaticSettings set
   reading_.reaction.assign(motions_.size(), 0.0);
   reading_.displacement.assign(motions_.size() + 3 * probes_.size(), 0.0);
   measure();
-  m.committed_factor = m.factor;
-  m.committed_strain = m.strain;
-  m.strain_rate.assign(m.bars, 0.0);
+  if (settings_.event_bars > 0) {
+    m.committed_factor = m.factor;
+    m.committed_strain = m.strain;
+    m.strain_rate.assign(m.bars, 0.0);
+  }
 }
 
 QuasiStaticSolver::~QuasiStaticSolver() {
@@ -620,10 +622,7 @@ bool QuasiStaticSolver::solve_to(double target, int& iterations, double& residua
     // first iterate already says where (event_steps_to), so the iteration stops here.
     if (stop_above_fresh != kNoStop) {
       std::size_t fresh = 0;
-      for (std::size_t b = 0; b < m.bars; ++b) {
-        const double peak = bars.peak_strain[b];
-        fresh += state_.max_strain[b] <= peak && m.trial_history[b] > peak;
-      }
+      for (std::size_t b = 0; b < m.bars; ++b) fresh += passes_peak_in_trial(b);
       if (fresh > stop_above_fresh) return false;
     }
     if (residual <= settings_.tolerance || change == 0.0) return true;
@@ -818,6 +817,11 @@ QuasiStaticStep QuasiStaticSolver::advance() {
   return rec;
 }
 
+bool QuasiStaticSolver::passes_peak_in_trial(std::size_t b) const {
+  const double peak = net_.bars.peak_strain[b];
+  return state_.max_strain[b] <= peak && impl_->trial_history[b] > peak;
+}
+
 bool QuasiStaticSolver::event_steps_to(double end, int& iterations, double& residual) {
   Impl& m = *impl_;
   const Bars& bars = net_.bars;
@@ -874,8 +878,8 @@ bool QuasiStaticSolver::event_steps_to(double end, int& iterations, double& resi
       // the sub-step at which each reaches it, linear between the committed and trial strains.
       m.event_fraction.clear();
       for (std::size_t b = 0; b < m.bars; ++b) {
+        if (!passes_peak_in_trial(b)) continue;
         const double peak = bars.peak_strain[b];
-        if (state_.max_strain[b] > peak || m.trial_history[b] <= peak) continue;
         const double e0 = m.committed_strain[b], e1 = m.strain[b];
         m.event_fraction.push_back(e1 > e0 ? std::clamp((peak - e0) / (e1 - e0), 0.0, 1.0) : 0.0);
       }

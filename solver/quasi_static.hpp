@@ -123,6 +123,8 @@ class QuasiStaticSolver {
   static constexpr std::size_t kNoStop = static_cast<std::size_t>(-1);
   bool solve_to(double target, int& iterations, double& residual,
                 std::size_t stop_above_fresh = kNoStop);
+  // Bar b passes its peak strain in the current trial, for the first time (event steps).
+  [[nodiscard]] bool passes_peak_in_trial(std::size_t b) const;
   // The step to `end` in event sub-steps (settings.event_bars > 0), each solved and committed.
   bool event_steps_to(double end, int& iterations, double& residual);
   void commit(double target);

@@ -109,6 +109,11 @@ KINDS = {
     },
 }
 
+def resolution_of(kind: str) -> str:
+    """The lattice a kind's synthetic data are made on, and the loop is run on: KINDS[kind]["resolution"], else test."""
+    return KINDS[kind].get("resolution", "test")
+
+
 EXPERIMENT = """[dataset]
 format = 1
 name = "{name}"
@@ -151,7 +156,7 @@ def check(name, ok, detail=""):
 def make_dataset(folder, kind, ldem, cache):
     k = KINDS[kind]
     b = builder_for(kind)
-    g = b.geometry(k["spec"], k["load"], k.get("resolution", "test"))
+    g = b.geometry(k["spec"], k["load"], resolution_of(kind))
     model = SpecimenModel("synthetic", b, g, Runner(ldem, cache, 2), k["final"], STEPS, 2400.0)
     c = model.direct(E_TRUE, F_T_TRUE, G_F_TRUE, {})
     xq, yq = k["x"][0], k["y"][0]
@@ -246,7 +251,7 @@ def main():
         folder = os.path.join(tmp, f"synthetic_{kind}")
         peak, ip, last = make_dataset(folder, kind, ldem, os.path.join(tmp, "truth"))
         check(f"{kind}: the synthetic run peaks inside its ramp (step {ip} of {last})", 3 < ip < 0.8 * last, ip)
-        rep = run_loop(folder, ldem, os.path.join(tmp, "out"), jobs=2, resolution=KINDS[kind].get("resolution", "test"),
+        rep = run_loop(folder, ldem, os.path.join(tmp, "out"), jobs=2, resolution=resolution_of(kind),
                        log=lambda *a: None,
                        only_effects=[])
         ft = rep["fitted_base"]["tensile_strength"]

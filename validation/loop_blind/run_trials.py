@@ -16,7 +16,7 @@ calibration error with the parameter penalty). Their outcome is reported in READ
 included. With --check (the ctest validation/loop_blind) the run fails when a trial README.md records as right
 goes wrong, a recovered softening kink leaves 0.3 ± 0.05 or a recovered compliance leaves ±25 %; the two
 recorded failures (KNOWN_WRONG) are printed but do not fail it. The loop runs on the lattice the data were made
-on (test_kinds.KINDS[kind]["resolution"], "test" where none is given).
+on (test_kinds.resolution_of).
 """
 
 import argparse
@@ -65,7 +65,7 @@ def make(folder, cache, ldem, kind, effect, split, event_steps=False):
     """The synthetic dataset; returns (parameter name, planted value) or (None, None)."""
     k = kinds.KINDS[kind]
     b = builder_for(kind)
-    g = b.geometry(k["spec"], k["load"], k.get("resolution", "test"))
+    g = b.geometry(k["spec"], k["load"], kinds.resolution_of(kind))
     model = SpecimenModel("synthetic", b, g, Runner(ldem, cache, 2), k["final"], kinds.STEPS, 2400.0,
                           event_steps)
     shape, pname, pval = SHAPES.get(effect, ({}, None, None))
@@ -114,7 +114,7 @@ def main():
             # reproduce the record, whatever its parameters (the L-panel's test lattice also breaks bars at the
             # clamped edge's corner)
             rep = run_loop(folder, a.ldem, os.path.join(folder, "out"), jobs=2,
-                           resolution=kinds.KINDS[kind].get("resolution", "test"), log=lambda *m: None,
+                           resolution=kinds.resolution_of(kind), log=lambda *m: None,
                            event_steps=a.event_steps)
             sel = rep["selected_effects"]
             got = None
