@@ -96,6 +96,10 @@ add_test(NAME validation/calibration_scaling
                  --ldem $<TARGET_FILE:ldem> --out ${CMAKE_BINARY_DIR}/validation_calibration_scaling)
 set_tests_properties(validation/calibration_scaling PROPERTIES LABELS slow TIMEOUT 120)
 
+# The Python package of the loop (loop/ldemloop: the dataset loader, the kinds, the loop) for the Python tests:
+# on their module path through the environment, as scripts/setup.sh's ldemloop.pth puts it for a user.
+set(LDEM_LOOP_ENV PYTHONPATH=${PROJECT_SOURCE_DIR}/loop)
+
 add_subdirectory(fuzz)
 
 # The layering of the C++ sources: no file includes a header of a layer above its own.
@@ -121,7 +125,8 @@ set_tests_properties(validation/lattice_vs_particles PROPERTIES LABELS slow TIME
 # trials less the two recorded as wrong, which no check reads and which are run by hand).
 set(LDEM_LOOP_BLIND ${PROJECT_SOURCE_DIR}/validation/loop_blind/run_trials.py)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${LDEM_LOOP_BLIND})
-execute_process(COMMAND /usr/bin/python3 ${LDEM_LOOP_BLIND} --list-checked OUTPUT_VARIABLE loop_blind_trials
+execute_process(COMMAND ${CMAKE_COMMAND} -E env ${LDEM_LOOP_ENV} /usr/bin/python3 ${LDEM_LOOP_BLIND} --list-checked
+                OUTPUT_VARIABLE loop_blind_trials
                 RESULT_VARIABLE loop_blind_status)
 if(NOT loop_blind_status EQUAL 0)
   message(FATAL_ERROR "${LDEM_LOOP_BLIND} --list-checked failed (${loop_blind_status})")
@@ -141,6 +146,11 @@ add_test(NAME validation/impact_breakage_quick
                  $<TARGET_FILE:ldem> --quick --studies cracks,grade
                  --out ${CMAKE_BINARY_DIR}/validation_impact_breakage_quick)
 set_tests_properties(validation/impact_breakage_quick PROPERTIES LABELS slow TIMEOUT 300)
+
+# The validation scripts of this folder import ldemloop (its dataset loader, the loop, ldemloop.ldemrun).
+get_property(validation_tests DIRECTORY PROPERTY TESTS)
+list(FILTER validation_tests INCLUDE REGEX "^validation/")
+set_tests_properties(${validation_tests} PROPERTIES ENVIRONMENT "${LDEM_LOOP_ENV}")
 
 add_subdirectory(self_contained)
 

@@ -60,6 +60,8 @@ import warnings
 import numpy as np
 from scipy.optimize import brentq, minimize
 
+from ldemloop.ldemrun import first_peak, platens_at_contact
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 UNIAXIAL = os.path.join(HERE, "uniaxial.toml")
@@ -110,34 +112,6 @@ def template_geometry(dimension=2):
         "brazilian": {"D": 2 * b["region"]["radius"], "t": disc_t,
                       "radius": b["radius"], "seed": b.get("seed", 1)},
     }
-
-
-def platens_at_contact(ldem, case, outdir, sets=()):
-    """--set overrides that put every [[wall]] of a case at the packing's extreme along its
-    normal (the first sphere just touches it at t = 0).  A 3D curved or coarse packing leaves a
-    gap of ~1e-6 m below a nominal platen position; a platen that then meets the specimen while
-    moving books its first contact step's work at once (½ of it not yet stored), and with almost
-    no external work yet the run's runaway check (driver/run.cpp: |balance| > ½ of the energy
-    scale) stops the run at that step (measured on the 3D disc).  One step of the case is run to
-    read the packing (/geometry of results.h5); the particles' overrides in sets apply."""
-    import h5py  # only here: the 2D route does not need it
-    spec = tomllib.load(open(case, "rb"))
-    d = os.path.join(outdir, "packing_" + os.path.splitext(os.path.basename(case))[0])
-    cmd = [ldem, "run", case, "--out", d, "--quiet", "--no-plots", "--threads", "1",
-           "--set", "solver.end_time=1e-12"] + [a for s in sets for a in ("--set", s)]
-    subprocess.run(cmd, capture_output=True, text=True, check=True)
-    with h5py.File(os.path.join(d, "results.h5"), "r") as h:
-        x = h["/geometry/reference_position"][:]
-        r = h["/geometry/radius"][:]
-    out = []
-    for i, w in enumerate(spec.get("wall", [])):
-        n = np.asarray(w["normal"], float)
-        n /= np.linalg.norm(n)
-        p0 = np.asarray(w["point"], float)
-        gap = float(np.min((x - p0) @ n - r))  # > 0: the platen stands off the packing
-        p = p0 + gap * n
-        out.append(f"wall[{i}].point=[{p[0]:.17g}, {p[1]:.17g}, {p[2]:.17g}]")
-    return out
 
 
 def ldem_info(ldem, case, sets=()):
@@ -231,19 +205,6 @@ def elastic_branch(sig, axial, lateral, test):
         raise RuntimeError(f"{test}: only {len(sel)} rows in the elastic window")
     return (ip, float(peak), float(np.polyfit(axial[sel], sig[sel], 1)[0]),
             float(np.polyfit(axial[sel], lateral[sel], 1)[0]), int(len(sel)))
-
-
-def first_peak(force, drop=0.03):
-    """Row of the failure load: the maximum before the force first falls more than `drop` below
-    its running maximum (once past 30% of the overall maximum, so start-up wiggles do not count).
-    A 3D disc between flat platens splits, then its halves are crushed under the widening
-    platen contacts and the force rises again, past the splitting load (measured on the
-    calibration disc: 8.27 MPa at the split, 10.29 MPa at the end of the run, σ_b 255.8 MPa);
-    the first peak is the splitting (tensile) failure.  3% is above the row-to-row wiggle of the
-    rising branch (< 1% in these runs) and below the drop after the split (4–14% measured)."""
-    run = np.maximum.accumulate(force)
-    past = np.nonzero((force < (1 - drop) * run) & (run > 0.3 * np.max(force)))[0]
-    return int(np.argmax(force[:past[0]] if len(past) else force))
 
 
 class VirtualLab:

@@ -41,8 +41,7 @@ CRACK_SIDE = (0.8e-3, 2.0e-3)  # Oladele et al. (2021) §2.3
 GRAIN_SIZE = 2.5e-3            # our choice: the seed does not state its grain size
 REF_GRADE = {0.0: 1200.0, 1.0: 100.0}  # N, Oladele et al. (2021) §3.2 text
 OVERRIDES = []  # ldem run --set KEY=VALUE ... for every run (--set)
-sys.path.insert(0, HERE)
-import ucs_analysis  # noqa: E402  (E and UCS of a ucs.toml run)
+import ucs_analysis  # noqa: E402  (E and UCS of a ucs.toml run; next to this script, first on the module path)
 
 
 def scale_radius(text, scale, scale_kt=False):

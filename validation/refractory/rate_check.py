@@ -14,13 +14,11 @@ import argparse
 import json
 import os
 import subprocess
-import sys
 import time
 import tomllib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
-import run_study  # noqa: E402
+import run_study  # noqa: E402  (next to this script, first on the module path)
 
 
 def halved(summary, case):

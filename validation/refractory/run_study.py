@@ -36,10 +36,10 @@ from concurrent.futures import ThreadPoolExecutor
 import h5py
 import numpy as np
 
+from ldemloop.ldemrun import first_peak, platens_at_contact
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
-sys.path.insert(0, os.path.join(ROOT, "validation", "calibration"))
-from calibrate import first_peak, platens_at_contact  # noqa: E402  (3D helpers)
 
 CALS = {d: json.load(open(os.path.join(ROOT, "validation", "calibration", f)))
         for d, f in ((2, "calibration.json"), (3, "calibration_3d.json"))}
