@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs what is missing (Debian 12 packages only), builds ldem in Release into build/, and
-# makes the Python module importable (`import ldem`: a .pth file naming build/python in the site
-# folder of Debian's python3; python/README.md).
+# makes the Python side importable (`import ldem`, `import ldemloop`: .pth files naming build/python
+# and loop/ in the site folder of Debian's python3; python/README.md, loop/README.md).
 # Usage: bash scripts/setup.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -28,25 +28,33 @@ cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DLDEM_WERROR=ON ${LDEM_
 cmake --build build -j "$(nproc)"
 echo "[setup] built build/app/ldem"
 
-# The Python module: build/python on sys.path through ldem.pth in the site folder of Debian's
-# python3, and of the python3 first on PATH when that is another interpreter of the same version
-# (an extension module is built for one X.Y).
+# The Python side on the module path through .pth files in the site folder of Debian's python3, and of the
+# python3 first on PATH when that is another interpreter of the same version (an extension module is built for
+# one X.Y): ldem.pth names build/python (the module `ldem`, python/README.md), ldemloop.pth names loop/ (the
+# package `ldemloop`: the loop, its dataset loader and kinds, the validation scripts' run helper; pure Python,
+# loop/pyproject.toml). No installation and no network: the package is used where it is.
 pydir="$(pwd)/build/python"
-if compgen -G "$pydir/ldem/_ldem*.so" >/dev/null; then
-  sudo_cmd=""
-  [ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
-  interpreters=(/usr/bin/python3)
-  other="$(command -v python3 || true)"
-  if [ -n "$other" ] && [ "$(readlink -f "$other")" != "$(readlink -f /usr/bin/python3)" ]; then
-    ver='import sys; print("%d.%d" % sys.version_info[:2])'
-    [ "$("$other" -c "$ver" 2>/dev/null)" = "$(/usr/bin/python3 -c "$ver")" ] && interpreters+=("$other")
-  fi
-  for py in "${interpreters[@]}"; do
-    site="$("$py" -c 'import site; print(site.getsitepackages()[0])')"
-    if $sudo_cmd mkdir -p "$site" && echo "$pydir" | $sudo_cmd tee "$site/ldem.pth" >/dev/null; then
-      echo "[setup] python module: $site/ldem.pth -> $pydir"
-    else
-      echo "[setup] warning: cannot write $site/ldem.pth; use PYTHONPATH=$pydir" >&2
-    fi
-  done
+loopdir="$(pwd)/loop"
+sudo_cmd=""
+[ "$(id -u)" -ne 0 ] && sudo_cmd="sudo"
+interpreters=(/usr/bin/python3)
+other="$(command -v python3 || true)"
+if [ -n "$other" ] && [ "$(readlink -f "$other")" != "$(readlink -f /usr/bin/python3)" ]; then
+  ver='import sys; print("%d.%d" % sys.version_info[:2])'
+  [ "$("$other" -c "$ver" 2>/dev/null)" = "$(/usr/bin/python3 -c "$ver")" ] && interpreters+=("$other")
 fi
+write_pth() {  # interpreter, file name, folder
+  local site
+  site="$("$1" -c 'import site; print(site.getsitepackages()[0])')"
+  if $sudo_cmd mkdir -p "$site" && echo "$3" | $sudo_cmd tee "$site/$2" >/dev/null; then
+    echo "[setup] python: $site/$2 -> $3"
+  else
+    echo "[setup] warning: cannot write $site/$2; use PYTHONPATH=$3" >&2
+  fi
+}
+for py in "${interpreters[@]}"; do
+  if compgen -G "$pydir/ldem/_ldem*.so" >/dev/null; then
+    write_pth "$py" ldem.pth "$pydir"
+  fi
+  write_pth "$py" ldemloop.pth "$loopdir"
+done

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import time
 
-# Resolutions from the coarsest to the finest (specimens.RESOLUTION_MODULES and the builders' own tables).
+# Resolutions from the coarsest to the finest (kind.RESOLUTION_MODULES and the kinds' own tables).
 RESOLUTIONS = ("test", "coarse", "normal")
 # Simulations per specimen of a whole loop (base fit + every candidate's runs), measured: Grégoire beams 132
 # runs for 2 specimens (66 each), Kormeling & Reinhardt 108 for 1 (with three Weibull seeds per heterogeneity

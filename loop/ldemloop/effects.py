@@ -292,7 +292,7 @@ class CompressiveFailure(Effect):
         if ctx.kind not in self.KINDS:
             return False, (f"{ctx.kind} tests fail in tension/bending: the compressive stress at the peak stays a "
                            "few f_t, so the bars' compressive limit (ldem material.compressive_strength_ratio) "
-                           "does not act; tried on " + ", ".join(self.KINDS) + " (dynamic_strength: strength.py)")
+                           "does not act; tried on " + ", ".join(self.KINDS) + " (dynamic_strength: kinds/dynamic_strength.py)")
         if ctx.kind == "uniaxial_compression":
             # a compressed lattice without crushing has no peak, so the base model of this kind crushes already
             return False, ("the base model of uniaxial_compression crushes already: c·f_t is what a compression curve "
@@ -328,6 +328,6 @@ class NotAvailable(Effect):
 
 EFFECTS = [Compliance(), SofteningShape(), Heterogeneity(), Grading(), Poisson(),
            NotAvailable("rate_dependence", "needs tests at several strain rates: scored by the dynamic_strength "
-                        "loop (strength.py, cross-validated over materials); a curve dataset at one rate cannot "
+                        "loop (kinds/dynamic_strength.py, cross-validated over materials); a curve dataset at one rate cannot "
                         "identify it", "residual correlated with the loading rate"),
            CompressiveFailure()]

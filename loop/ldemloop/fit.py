@@ -76,19 +76,10 @@ COMPRESSIVE_RATIO_RANGE = (2.0, 32.0)
 COMPRESSIVE_INVERSE_GRID = tuple(0.5 * 2.0 ** (-k / 4) for k in range(16, -1, -1))
 
 
-def material_params(material: dict, name: str, kind: str | None = None) -> MaterialParams:
-    """The fixed and fitted base parameters. kind = uniaxial_compression adds the bars' compressive ratio c
-    (`compressive_strength_ratio`): fitted when tensile_strength is known, else fixed at the builder's value
-    (specimens.COMPRESSION_BASE_RATIO; the fitted f_t then carries the UCS)."""
-    fixed, free = {}, []
-    if kind == "uniaxial_compression":
-        ft = material.get("tensile_strength")
-        if ft is not None and ft.status == "known":
-            from .specimens import COMPRESSION_BASE_RATIO
-            free.append(Param("compressive_strength_ratio", "-", *COMPRESSIVE_RATIO_RANGE, log=True,
-                              start=COMPRESSION_BASE_RATIO,
-                              lo_meaning="search range: c = 2 (fit.COMPRESSIVE_RATIO_RANGE)",
-                              hi_meaning="search range: c = 32 (fit.COMPRESSIVE_RATIO_RANGE)"))
+def material_params(material: dict, name: str, kind=None) -> MaterialParams:
+    """The fixed and fitted base parameters: E, f_t, G_f, after the kind's own (`kind.CurveKind.base_params`: e.g.
+    uniaxial_compression's compressive ratio c, fitted when tensile_strength is known)."""
+    fixed, free = {}, list(kind.base_params(material)) if kind is not None else []
     for prop in ("young_modulus", "tensile_strength", "fracture_energy"):
         p = material.get(prop)
         if p is not None and p.status == "known":
@@ -157,8 +148,7 @@ class Problem:
             g = self.models[o.specimen]
             if effect:                                    # on the load in N (a compliance is in m/N)
                 xm, lm = effect.post(o, xm, lm, eff)
-            if hasattr(g.builder, "ordinate_factor"):     # e.g. stress = force / area
-                lm = lm * g.builder.ordinate_factor(o.y_quantity, g.g)
+            lm = lm * g.builder.ordinate_factor(o.y_quantity, g.g)     # e.g. stress = force / area
             ys.append(metrics.model_near(o.x, o.y, xm, lm) if snap_tolerant else metrics.model_at(o.x, xm, lm))
             model_xy.append((xm, lm))
         return ys, model_xy

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .specimens import UnsupportedError
+from .errors import UnsupportedError
 
 
 @dataclass

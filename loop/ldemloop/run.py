@@ -1,7 +1,7 @@
 """The loop on one dataset: build, simulate, fit, residual, candidates, selection, report.
 
 `run_loop(...)` returns the report dict (also written to OUT_DIR/report.json, report.md, *.png). It
-dispatches only on dataset.kind (through specimens.BUILDERS) and on the data's axes.
+dispatches only on dataset.kind (through the registry kinds.KIND_MODULES) and on the data's axes.
 """
 
 from __future__ import annotations
@@ -19,7 +19,10 @@ from . import metrics, report, selection
 from .fit import Problem, material_params
 from .observe import observations
 from .simulate import E_REF, EPS_REF, LOG_LCH_STEP, FeatureMissing, Runner, SpecimenModel, Infeasible
-from .specimens import UnsupportedError, builder_for
+from .dataset import load_dataset
+from .errors import UnsupportedError
+from .kind import TableKind
+from .kinds import get as kind_of
 
 # Quasi-static increments per run. All runs of a specimen share the control ramp 0 → final_control; the
 # peak then falls at 5–15 % of the ramp, i.e. 20–60 increments up to the peak (peak load within ~0.5 %).
@@ -34,7 +37,7 @@ STEPS_TO_PEAK = 12
 MAX_STEPS = 300
 
 
-def _final_control(spec_obs, g, f_over_E, f_over_E_min, builder=None):
+def _final_control(spec_obs, g, f_over_E, f_over_E_min, builder):
     """Normalised final CMOD of a specimen's runs and the number of steps, from the measured range of its
     observations: the range is covered down to the smallest f_t/E the bounds allow (but at most
     CONTROL_MARGIN times below the start), with at least STEPS_TO_PEAK increments up to the measured peak at
@@ -42,16 +45,12 @@ def _final_control(spec_obs, g, f_over_E, f_over_E_min, builder=None):
     b0 = max(f_over_E_min, f_over_E / CONTROL_MARGIN) / EPS_REF
     need, peak_at = 0.0, math.inf
     for o in spec_obs:
-        if hasattr(builder, "control_per_abscissa"):
-            ratio = builder.control_per_abscissa(o.x_quantity, g)
-        else:
-            # a beam rotating about a hinge near the top: CMOD ≈ 4·D·δ/S (at least δ)
-            ratio = 1.0 if o.x_quantity == "cmod" else max(1.0, 4 * g.depth / g.span)
+        ratio = builder.control_per_abscissa(o.x_quantity, g)
         need = max(need, float(np.max(o.x)) * ratio)
         peak_at = min(peak_at, float(o.x[np.argmax(o.y)]) * ratio)
     # a builder may run past the measured range (a crack path grows after a record that stops at the peak)
-    final = need / b0 * getattr(builder, "PATH_EXTENSION", 1.0)
-    lo, hi = getattr(builder, "STEPS_RANGE", (STEPS, MAX_STEPS))
+    final = need / b0 * builder.PATH_EXTENSION
+    lo, hi = builder.STEPS_RANGE or (STEPS, MAX_STEPS)
     steps = int(np.clip(math.ceil(STEPS_TO_PEAK * final * (f_over_E / EPS_REF) / max(peak_at, 1e-12)), lo, hi))
     return final, steps
 
@@ -184,14 +183,13 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
              only_effects=None, budget_min=budget_mod.DEFAULT_BUDGET_MIN, event_steps=False):
     """The whole loop. Raises DatasetError / UnsupportedError (exit 2) or SimulationError (exit 1).
     resolution "auto": the finest lattice whose estimated loop time fits budget_min (budget.py)."""
-    from dataset import load_dataset   # validation/measured/dataset.py (on sys.path, see ldem_loop.py)
     t0 = time.time()
     ds = load_dataset(dataset_dir)
-    builder = builder_for(ds.kind)
-    if hasattr(builder, "run_loop"):
+    builder = kind_of(ds.kind)
+    if isinstance(builder, TableKind):
         if event_steps:
             log("  --event-steps: not used by this kind's own loop (its runs are strength tables)")
-        # a kind with its own loop (tables of strengths, not curves): ldemloop/strength.py
+        # a kind with its own loop (tables of strengths, not curves): kind.TableKind
         return builder.run_loop(ds, ldem, out_dir, jobs=jobs, resolution=resolution, cache_dir=cache_dir, log=log,
                                 only_effects=only_effects, budget_min=budget_min)
     obs = observations(ds, builder)
@@ -200,7 +198,7 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
         raise UnsupportedError(f"the curves belong to {len(mats)} materials ({', '.join(map(str, mats))}); "
                                "the loop fits one material per dataset so far")
     material = ds.materials[mats[0]]
-    mp = material_params(material, mats[0], ds.kind)
+    mp = material_params(material, mats[0], builder)
     os.makedirs(out_dir, exist_ok=True)
     runner = Runner(ldem, cache_dir or out_dir, jobs)
     start = dict(mp.fixed)
@@ -230,8 +228,7 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
     geoms, models = {}, {}
     for spec in specimens:
         geoms[spec], models[spec] = model_for(spec, resolution)
-    per_newton = {o.name: (builder.ordinate_factor(o.y_quantity, geoms[o.specimen])
-                           if hasattr(builder, "ordinate_factor") else 1.0) for o in obs}
+    per_newton = {o.name: builder.ordinate_factor(o.y_quantity, geoms[o.specimen]) for o in obs}
     ctx = effects_mod.Context(ds.kind, obs, ds.materials, geoms, ordinate_per_newton=per_newton)
     problem = Problem(obs, models, mp, ctx)
     log(f"{ds.name}: kind {ds.kind}, {len(obs)} observation(s), fit {[p.name for p in mp.free]}, "
@@ -343,7 +340,7 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
     def _unconverged(c):
         r = problem.predict(c["_theta"], c["_effect"], c["anchor_lch"]) if c else problem.predict(base["theta"], None)
         return 0 if isinstance(r, Infeasible) else max(int(v.unconverged) for v in problem.last_curves.values())
-    flags = selection.annotate(cands, mp.free, base["theta"], base_eval, obs, geoms, ds.kind,
+    flags = selection.annotate(cands, mp.free, base["theta"], base_eval, obs, geoms, builder,
                                problem.l_ch(base["theta"]), params_of=lambda c: problem.parameters(c["_effect"]),
                                unconverged_of=_unconverged)
     for c in cands:

@@ -34,6 +34,7 @@ from __future__ import annotations
 import math
 
 from . import metrics
+from .fit import bound_flags
 
 PARAMETER_PENALTY = 0.1   # an added parameter must buy back 10 % of the held-out error
 SELECT_MARGIN = 0.2       # and the effect must beat the base model by 20 % more
@@ -123,21 +124,9 @@ def elastic_checks(observations, ys) -> list:
     return out
 
 
-def ligament_of(kind: str, g):
-    """The ligament a crack crosses [m] where the kind has one (notched beam, wedge splitting, notched tension),
-    else None."""
-    if kind == "three_point_bending" and getattr(g, "notched", False):
-        return g.modules[1] * g.spacing - g.notch_depth
-    if kind == "wedge_splitting":
-        return g.height - g.notches
-    if kind == "uniaxial_tension" and getattr(g, "notches", 0):
-        return g.width - 2 * g.notches
-    return None
-
-
-def resolution_flags(kind: str, geoms: dict, l_ch: float) -> list:
-    """Warnings where the lattice resolves the fitted l_ch or a specimen's ligament by fewer modules than
-    MIN_LCH_MODULES / MIN_LIGAMENT_MODULES."""
+def resolution_flags(kind, geoms: dict, l_ch: float) -> list:
+    """Warnings where the lattice resolves the fitted l_ch or a specimen's ligament (`kind.ligament`, a
+    kind.CurveKind) by fewer modules than MIN_LCH_MODULES / MIN_LIGAMENT_MODULES."""
     out = []
     for spec, g in geoms.items():
         n = l_ch / g.spacing
@@ -146,7 +135,7 @@ def resolution_flags(kind: str, geoms: dict, l_ch: float) -> list:
                         "message": f"{spec}: the fitted l_ch = E·G_f/f_t² = {l_ch:.4g} m spans {n:.1f} modules "
                                    f"(Lc = {g.spacing:.4g} m), fewer than {MIN_LCH_MODULES}: the process zone is "
                                    "not resolved (selection.MIN_LCH_MODULES)"})
-        lig = ligament_of(kind, g)
+        lig = kind.ligament(g)
         if lig is not None and lig / g.spacing < MIN_LIGAMENT_MODULES:
             out.append({"kind": "resolution", "specimen": spec, "quantity": "ligament", "modules": lig / g.spacing,
                         "message": f"{spec}: the ligament ({lig:.4g} m) spans {lig / g.spacing:.1f} modules, fewer "
@@ -156,13 +145,12 @@ def resolution_flags(kind: str, geoms: dict, l_ch: float) -> list:
 
 
 def annotate(cands: list, base_params: list, base_theta: dict, base_eval: dict, observations, geoms: dict,
-             kind: str, base_lch: float, params_of=None, unconverged_of=None) -> list:
+             kind, base_lch: float, params_of=None, unconverged_of=None) -> list:
     """Fill each scored candidate's bound_flags, elastic checks and blocked_by (what `choose` reads); return the
     dataset-level flags: the base fit's parameters on a bound, an elastic branch stiffer than the base model, the
     resolution, and runs with unconverged increments under the base model. params_of(candidate) gives the
     candidate's Param list (its refit's base parameters and its own), unconverged_of(candidate or None) the largest
     number of unconverged increments in a run the model's curves rest on."""
-    from .fit import bound_flags   # (here: fit → simulate → specimens → strength → selection at import time)
     flags = []
     for f in bound_flags(base_params, base_theta):
         flags.append({"kind": "bound", "model": "base", **f,

@@ -33,7 +33,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from .specimens import SimCurve
+from .kind import SimCurve
 
 E_REF = 1.0e10       # reference modulus of every run [Pa]
 EPS_REF = 1.0e-4     # reference peak strain (f_t0 = 1 MPa)
@@ -274,7 +274,7 @@ class SpecimenModel:
 
     def _case(self, l_ch: float, shape: dict) -> tuple:
         # a builder's base shape (e.g. the bars' crushing in a compression test) under the effect's own values
-        shape = {**getattr(self.builder, "base_shape", {}), **shape}
+        shape = {**self.builder.base_shape, **shape}
         mat = material_toml(l_ch, shape, self.g, self.density)
         text = self.builder.case_toml(self.g, f"loop_{self.name}", mat, self.final_control, self.steps)
         if self.event_steps:

@@ -6,4 +6,4 @@
 add_test(NAME fuzz/inputs
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_inputs.py $<TARGET_FILE:ldem>
                  --out ${CMAKE_BINARY_DIR}/fuzz_inputs_failures)
-set_tests_properties(fuzz/inputs PROPERTIES LABELS slow TIMEOUT 180)
+set_tests_properties(fuzz/inputs PROPERTIES LABELS slow TIMEOUT 180 ENVIRONMENT "${LDEM_LOOP_ENV}")

@@ -33,8 +33,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
 MEASURED = os.path.join(ROOT, "validation", "measured")
-sys.path.insert(0, MEASURED)
-from dataset import DatasetError, load_dataset  # noqa: E402
+from ldemloop.dataset import DatasetError, load_dataset
 
 SEED = 15  # the number; any fixed seed gives a fixed set of inputs
 ADDRESS_SPACE = 3 << 30

@@ -1,6 +1,15 @@
 # The loop (loop/): metric unit tests, the scaling check, the self-test, the CLI's error paths.
 set(LOOP_PY /usr/bin/python3)
 
+# The package: no import cycle (the import graph of loop/ldemloop), every module imports alone, every registered
+# kind has its schema and its FORMAT.md section, and no file of the repository edits sys.path (~5 s).
+add_test(NAME loop/package COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_package.py)
+set_tests_properties(loop/package PROPERTIES LABELS quick TIMEOUT 60)
+
+# The dataset loader (ldemloop/dataset.py) on the four shared datasets and their broken copies (~3 s).
+add_test(NAME loop/datasets COMMAND ${LOOP_PY} ${PROJECT_SOURCE_DIR}/validation/measured/test_datasets.py)
+set_tests_properties(loop/datasets PROPERTIES LABELS quick TIMEOUT 60)
+
 # --event-steps: every curve builder's case gets event_bars = 1 and the tight tolerance, once (no simulation, < 1 s).
 add_test(NAME loop/event_steps COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_event_steps.py)
 set_tests_properties(loop/event_steps PROPERTIES LABELS quick TIMEOUT 60)
@@ -83,3 +92,7 @@ set_tests_properties(loop/selftest_disc PROPERTIES LABELS slow TIMEOUT 600)
 add_test(NAME loop/selftest_compliance
          COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_selftest_compliance.py $<TARGET_FILE:ldem>)
 set_tests_properties(loop/selftest_compliance PROPERTIES LABELS slow TIMEOUT 600)
+
+# Every test of this folder imports the package ldemloop (loop/) through the environment (tests/CMakeLists.txt).
+get_property(loop_tests DIRECTORY PROPERTY TESTS)
+set_tests_properties(${loop_tests} PROPERTIES ENVIRONMENT "${LDEM_LOOP_ENV}")

@@ -19,7 +19,7 @@ import numpy as np
 
 from ldemloop import metrics
 from ldemloop.simulate import EPS_REF, Runner, SpecimenModel
-from ldemloop.specimens import builder_for
+from ldemloop.kinds import get as builder_for
 
 # G_f puts l_ch = E·G_f/f_t² = 10^-0.5 m on a node of the cache's l_ch grid: the coarse test lattice's
 # curves have snap-through drops whose position moves with l_ch, so between nodes the interpolated model

@@ -12,8 +12,7 @@ import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
-sys.path.insert(0, os.path.join(ROOT, "loop"))
-from ldemloop import budget  # noqa: E402
+from ldemloop import budget
 
 failed = 0
 

@@ -34,8 +34,8 @@ def check(name, ok, detail):
 
 ldem = sys.argv[1]
 # a kind with no builder: every kind of the format has one now, so ask the registry directly
-sys.path.insert(0, os.path.join(ROOT, "loop"))
-from ldemloop.specimens import UnsupportedError, builder_for  # noqa: E402
+from ldemloop.errors import UnsupportedError
+from ldemloop.kinds import get as builder_for
 try:
     builder_for("torsion_of_a_bar")
     check("kind with no builder: UnsupportedError", False, "no error")

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """LEFM check of the lattice the loop fits CMOD curves with: the elastic CMOD compliance of a notched beam in
-three-point bending, built by the loop's own builder (specimens.ThreePointBending) on its three lattices,
+three-point bending, built by the loop's own builder (kinds/three_point_bending.py) on its three lattices,
 against linear elastic fracture mechanics.
 
     /usr/bin/python3 tests/loop/test_cmod_compliance.py LDEM
@@ -30,10 +30,9 @@ import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
-sys.path.insert(0, os.path.join(ROOT, "loop"))
 
-from ldemloop.simulate import E_REF, material_toml  # noqa: E402
-from ldemloop.specimens import builder_for  # noqa: E402
+from ldemloop.simulate import E_REF, material_toml
+from ldemloop.kinds import get as builder_for
 
 W, S, A, B = 0.1, 0.4, 0.05, 0.05
 

@@ -16,8 +16,7 @@ import tempfile
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
 MEASURED = os.path.join(ROOT, "validation", "measured")
-sys.path.insert(0, MEASURED)
-from dataset import DatasetError, load_dataset  # noqa: E402
+from ldemloop.dataset import DatasetError, load_dataset
 
 SOURCE = os.path.join(MEASURED, "kormeling_reinhardt_tpb")
 failed = 0

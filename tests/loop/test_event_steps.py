@@ -12,12 +12,10 @@ import tomllib
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
-sys.path.insert(0, os.path.join(ROOT, "loop"))
-sys.path.insert(0, HERE)
 
-import test_kinds as kinds  # noqa: E402
-from ldemloop.simulate import EVENT_TOLERANCE, material_toml, with_event_steps  # noqa: E402
-from ldemloop.specimens import builder_for  # noqa: E402
+from ldemloop import synthetic as kinds
+from ldemloop.simulate import EVENT_TOLERANCE, material_toml, with_event_steps
+from ldemloop.kinds import get as builder_for
 
 BEAM = {"span": 0.3, "depth": 0.1, "thickness": 0.1, "notch_depth": 0.05}
 

@@ -11,11 +11,9 @@ import sys
 import numpy as np
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-sys.path.insert(0, os.path.join(ROOT, "loop"))
-sys.path.insert(0, os.path.join(ROOT, "validation", "measured"))
 
-from ldemloop import metrics, selection  # noqa: E402
-from ldemloop.observe import Observation  # noqa: E402
+from ldemloop import metrics, selection
+from ldemloop.observe import Observation
 
 passed, failed = 0, 0
 

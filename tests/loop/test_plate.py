@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The plate builder of kind pmma_crack_path (loop/ldemloop/specimens.py, PlateCrackPath): its crack path from
+"""The plate builder of kind pmma_crack_path (loop/ldemloop/kinds/pmma_crack_path.py): its crack path from
 a real run against a path known from symmetry, the case it writes, and its errors.
 
     /usr/bin/python3 tests/loop/test_plate.py LDEM
@@ -30,13 +30,11 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
-sys.path.insert(0, os.path.join(ROOT, "loop"))
-sys.path.insert(0, os.path.join(ROOT, "validation", "measured"))
 
-from dataset import load_dataset  # noqa: E402
-from ldemloop import metrics  # noqa: E402
-from ldemloop.simulate import Runner, SpecimenModel, material_toml  # noqa: E402
-from ldemloop.specimens import builder_for  # noqa: E402
+from ldemloop.dataset import load_dataset
+from ldemloop import metrics
+from ldemloop.simulate import Runner, SpecimenModel, material_toml
+from ldemloop.kinds import get as builder_for
 
 failed = 0
 

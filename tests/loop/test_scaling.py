@@ -7,7 +7,7 @@ quasi-static run at (a·E0, b·ε0) equals the reference run with forces × a·b
 Two runs of the self-test beam (notched, "test" lattice, 150 steps to the same normalised CMOD): the
 reference material (E0 = 10 GPa, ε0 = 1e-4) and E = 37 GPa, f_t = 4.1 MPa (a = 3.7, b = 1.108), G_f set
 for the same l_ch. The second run's final CMOD is b times the first's, so the steps correspond one to one.
-Tolerance: the solver stops at a relative out-of-balance of 1e-3 (specimens.py), so the two runs may differ
+Tolerance: the solver stops at a relative out-of-balance of 1e-3 (kinds/three_point_bending.py), so the two runs may differ
 by that much in load where bars soften (different iteration paths); 5e-3 of the peak is asserted, and the
 measured difference is printed. A scaling that is wrong (e.g. forces × a instead of a·b) is off by 10 %.
 """
@@ -20,11 +20,9 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
-sys.path.insert(0, os.path.join(ROOT, "loop"))
-sys.path.insert(0, HERE)
 
-import synthetic  # noqa: E402
-from ldemloop.simulate import E_REF, EPS_REF, material_toml  # noqa: E402
+import synthetic
+from ldemloop.simulate import E_REF, EPS_REF, material_toml
 
 
 def main() -> int:

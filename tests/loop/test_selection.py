@@ -25,12 +25,11 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
-sys.path.insert(0, os.path.join(ROOT, "loop"))
-sys.path.insert(0, os.path.join(ROOT, "validation", "measured"))
 
-from ldemloop import effects, fit, metrics, report, run, selection  # noqa: E402
-from ldemloop.observe import Observation, observations  # noqa: E402
-from ldemloop.specimens import BeamGeometry  # noqa: E402
+from ldemloop import effects, fit, metrics, report, run, selection
+from ldemloop.observe import Observation, observations
+from ldemloop.kinds.three_point_bending import KIND as TPB
+from ldemloop.kinds.three_point_bending import BeamGeometry
 
 passed, failed = 0, 0
 
@@ -159,7 +158,7 @@ g = BeamGeometry(0.0125, (38, 8, 1), (0, 0, 0), 0.45, 0.1, 0.1, 0.05, 0.0125, Tr
 base_eval = {"y_model": [soft]}
 cands = [cand("grading", 0.02, 0.5, _theta={}, _eval={"y_model": [soft]}),
          cand("poisson", 0.03, 0.5, _theta={}, _eval={"y_model": [y.copy()]})]
-fl = selection.annotate(cands, [], {}, base_eval, [obs], {"beam": g}, "three_point_bending", 2.0)
+fl = selection.annotate(cands, [], {}, base_eval, [obs], {"beam": g}, TPB, 2.0)
 el = [f for f in fl if f["kind"] == "elastic"]
 check("a measured elastic branch stiffer than the base model is flagged as inconsistent with the geometry",
       len(el) == 1 and "inconsistent" in el[0]["message"] and "no compliance can remove it" in el[0]["message"]
@@ -169,16 +168,16 @@ check("a candidate that leaves the elastic deficit is blocked (and, scoring best
       [c["blocked_by"] for c in cands])
 cands[1]["score"] = 0.01
 check("a candidate that removes the elastic deficit is selectable", selection.choose(base_score, cands) == "poisson")
-fl = selection.annotate([], [], {}, {"y_model": [stiff]}, [obs], {"beam": g}, "three_point_bending", 2.0)
+fl = selection.annotate([], [], {}, {"y_model": [stiff]}, [obs], {"beam": g}, TPB, 2.0)
 check("a measurement softer than the model (what a compliance fixes) is not flagged",
       not [f for f in fl if f["kind"] == "elastic"], fl)
 
 # --- resolution, unconverged runs ------------------------------------------------------------------------------
 check("38 x 8 beam, half notched, Lc = 12.5 mm: the 4-module ligament flagged, l_ch = 2 m (160 Lc) not",
       [f["quantity"] for f in fl if f["kind"] == "resolution"] == ["ligament"], fl)
-fl = selection.annotate([], [], {}, {"y_model": [stiff]}, [obs], {"beam": g}, "three_point_bending", 0.05)
+fl = selection.annotate([], [], {}, {"y_model": [stiff]}, [obs], {"beam": g}, TPB, 0.05)
 check("l_ch = 0.05 m = 4 Lc flagged", "l_ch" in [f["quantity"] for f in fl if f["kind"] == "resolution"], fl)
-fl = selection.annotate([], [], {}, {"y_model": [stiff]}, [obs], {"beam": g}, "three_point_bending", 2.0,
+fl = selection.annotate([], [], {}, {"y_model": [stiff]}, [obs], {"beam": g}, TPB, 2.0,
                         unconverged_of=lambda c: 3)
 check("unconverged increments under the base model flagged",
       any(f["kind"] == "unconverged" and f["increments"] == 3 for f in fl), fl)

@@ -30,13 +30,10 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
-sys.path.insert(0, os.path.join(ROOT, "loop"))
-sys.path.insert(0, os.path.join(ROOT, "validation", "measured"))
-sys.path.insert(0, HERE)
 
-import synthetic  # noqa: E402
-from ldemloop.run import run_loop  # noqa: E402
-from ldemloop.simulate import FeatureMissing  # noqa: E402
+import synthetic
+from ldemloop.run import run_loop
+from ldemloop.simulate import FeatureMissing
 
 # Planted values sit on nodes of the effects' cache grids (see synthetic.TRUE for why). Planted effects, parameters, and the accuracy each must be recovered to (absolute, or relative for 'rel').
 # Why these widths:

@@ -39,15 +39,12 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
-sys.path.insert(0, os.path.join(ROOT, "loop"))
-sys.path.insert(0, os.path.join(ROOT, "validation", "measured"))
-sys.path.insert(0, HERE)
 
-import test_kinds as kinds  # noqa: E402  (the disc's keys, the experiment template and the split)
-from ldemloop import metrics  # noqa: E402
-from ldemloop.run import run_loop  # noqa: E402
-from ldemloop.simulate import Runner, SpecimenModel  # noqa: E402
-from ldemloop.specimens import builder_for  # noqa: E402
+from ldemloop import synthetic as kinds  # the disc's keys, the experiment template and the split
+from ldemloop import metrics
+from ldemloop.run import run_loop
+from ldemloop.simulate import Runner, SpecimenModel
+from ldemloop.kinds import get as builder_for
 
 KIND = "brazilian_disc"
 Q_PLANTED = 0.125

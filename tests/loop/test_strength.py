@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The dynamic_strength loop (loop/ldemloop/strength.py): censored rows, the rate fit, the folds, and one real
+"""The dynamic_strength loop (loop/ldemloop/kinds/dynamic_strength.py): censored rows, the rate fit, the folds, and one real
 run of the whole loop on a measured dataset at the "test" resolution (a 4 x 8-module plate, ~20 runs).
 
     /usr/bin/python3 tests/loop/test_strength.py LDEM
@@ -14,10 +14,8 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
-sys.path.insert(0, os.path.join(ROOT, "loop"))
-sys.path.insert(0, os.path.join(ROOT, "validation", "measured"))
 
-from ldemloop import strength  # noqa: E402
+from ldemloop.kinds import dynamic_strength as strength
 
 failed = 0
 
@@ -51,7 +49,7 @@ folds, kind = strength._folds([r for r in rows if r["material"] != "c"])
 check("two materials: rate-bin folds", kind == "rate-bin" and len(folds) == 3)
 
 # The mohr_coulomb candidate: the bars' compressive limit, tried where compression drives failure only.
-from ldemloop import effects, simulate  # noqa: E402
+from ldemloop import effects, simulate
 mc = next(e for e in effects.EFFECTS if e.name == "mohr_coulomb")
 check("mohr_coulomb: not tried on bending", not mc.available(effects.Context("three_point_bending", [], {}, {}))[0])
 check("mohr_coulomb: tried on a Brazilian disc", mc.available(effects.Context("brazilian_disc", [], {}, {}))[0])
@@ -64,7 +62,7 @@ check("mohr_coulomb: neutral = the base material", "compressive" not in simulate
 
 # The whole loop on the measured compressive-strength dataset, 4-module plate.
 ldem = sys.argv[1]
-from dataset import load_dataset  # noqa: E402
+from ldemloop.dataset import load_dataset
 ds = load_dataset(os.path.join(ROOT, "validation", "measured", "rae2021_rock_strength"))
 out = tempfile.mkdtemp(prefix="ldem_strength_")
 try:

@@ -19,7 +19,7 @@ goes wrong, a recovered softening kink leaves 0.3 ± 0.05 or a recovered complia
 recorded failures (KNOWN_WRONG) are printed but do not fail it. ctest runs each checked trial as a test of its own
 (`--check --only KIND:EFFECT:SPLIT`, the list from --list-checked), so that the trials spread over the cores; the
 two KNOWN_WRONG trials, which no check reads, are run by hand. The loop runs on the lattice the data were made on
-(test_kinds.resolution_of).
+(ldemloop.synthetic.resolution_of).
 """
 
 import argparse
@@ -33,15 +33,12 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.abspath(os.path.join(HERE, "..", ".."))
-sys.path.insert(0, os.path.join(ROOT, "loop"))
-sys.path.insert(0, os.path.join(ROOT, "validation", "measured"))
-sys.path.insert(0, os.path.join(ROOT, "tests", "loop"))
 
-import test_kinds as kinds  # noqa: E402
-from ldemloop import metrics  # noqa: E402
-from ldemloop.run import run_loop  # noqa: E402
-from ldemloop.simulate import Runner, SpecimenModel  # noqa: E402
-from ldemloop.specimens import builder_for  # noqa: E402
+from ldemloop import synthetic as kinds
+from ldemloop import metrics
+from ldemloop.run import run_loop
+from ldemloop.simulate import Runner, SpecimenModel
+from ldemloop.kinds import get as builder_for
 
 SHAPES = {"softening_shape": ({"softening_psi": 0.3}, "psi", 0.3),
           "grading": ({"gf_grading_ratio": 3.0}, "gf_top_bottom_ratio", 3.0)}

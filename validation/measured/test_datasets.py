@@ -18,9 +18,8 @@ import traceback
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
 
-from dataset import (Curve, DatasetError, Path, Table, load_dataset, normalise_unit,  # noqa: E402
+from ldemloop.dataset import (Curve, DatasetError, Path, Table, load_dataset, normalise_unit,
                      unit_factor)
 
 KORMELING = os.path.join(HERE, "kormeling_reinhardt_tpb")
@@ -331,12 +330,12 @@ def rethore_loads():
 
 @test
 def cli_summary_and_error_exit():
-    script = os.path.join(HERE, "dataset.py")
-    r = subprocess.run(["/usr/bin/python3", script, GREGOIRE], capture_output=True, text=True)
+    script = ["/usr/bin/python3", "-m", "ldemloop.dataset"]
+    r = subprocess.run([*script, GREGOIRE], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert "three_point_bending" in r.stdout and "calibration: hn_load_cmod" in r.stdout
     with tempfile.TemporaryDirectory() as tmp:
-        r = subprocess.run(["/usr/bin/python3", script, tmp], capture_output=True, text=True)
+        r = subprocess.run([*script, tmp], capture_output=True, text=True)
         assert r.returncode == 2 and "experiment.toml" in r.stderr, (r.returncode, r.stderr)
 
 

@@ -1,4 +1,4 @@
-"""Builder and loop for the `dynamic_strength` kind: compressive strength of several materials against strain rate.
+"""Kind `dynamic_strength` (a table kind with its own loop): compressive strength of several materials against strain rate.
 
 The data are tables (one row per test) with a `material` column, `strain_rate` and `strength`; a row with no
 strength but a `max_stress` is a specimen that did not fail: a lower bound of its strength (censored), never a
@@ -40,7 +40,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import selection
+from .. import budget, selection
+from ..errors import UnsupportedError
+from ..kind import AXIAL_SPECIMEN_KEYS, SimCurve, TableKind, parse_prism_or_cylinder, read_reactions
+from ..simulate import Infeasible, Runner
 
 RESOLUTION_MODULES = {"test": 4, "coarse": 6, "normal": 10}
 EPS0 = 1e-4        # reference bar peak strain of the runs
@@ -66,9 +69,16 @@ def _f(v: float) -> str:
     return repr(float(v))
 
 
-class DynamicStrength:
+class DynamicStrength(TableKind):
     kind = "dynamic_strength"
+    x_quantities = frozenset({"strain", "time"})
+    y_quantities = frozenset({"stress", "strain_rate"})
+    table_columns = ("strain_rate", "strength")
+    specimen_keys = AXIAL_SPECIMEN_KEYS
     abscissae = ("strain_rate",)
+
+    def parse_specimen(self, t, raw, p):
+        return parse_prism_or_cylinder(t, raw, p)[0]
 
     def geometry(self, spec: dict, resolution: str) -> PlateGeometry:
         width = spec.get("diameter") or spec.get("width")
@@ -106,8 +116,6 @@ class DynamicStrength:
         return "\n".join(lines) + "\n"
 
     def reader(self, g: PlateGeometry):
-        from .specimens import SimCurve, read_reactions
-
         def read(run_dir: str) -> SimCurve:
             r = read_reactions(os.path.join(run_dir, "reactions.csv"))
             stress = -r["y_max_y_force"] / (g.width * g.spacing)
@@ -118,8 +126,6 @@ class DynamicStrength:
     # ---- the loop on one dataset ----------------------------------------------------------------------------
     def run_loop(self, ds, ldem, out_dir, jobs=2, resolution="coarse", cache_dir=None, log=print, only_effects=None,
                  budget_min=15.0):
-        from .simulate import Runner   # here: simulate imports specimens, which registers this builder
-        from .specimens import UnsupportedError
         t0 = time.time()
         runner = Runner(ldem, cache_dir or out_dir, jobs)
         rows = {"calibration": _rows(ds, ds.split.calibration), "held_out": _rows(ds, ds.split.held_out)}
@@ -135,8 +141,6 @@ class DynamicStrength:
         if resolution == "auto":
             # probe: the first material's reference run on the coarsest lattice; the loop makes 3 runs per material
             # (reference, check at the fit, rate check), so runs_per_specimen = 3 x materials
-            from . import budget
-
             def probe(_spec):
                 m0 = mats[0]
                 props = ds.materials[m0]
@@ -249,8 +253,6 @@ class DynamicStrength:
         return rep
 
     def _run(self, runner, g, name, young, density, eps, rate=None):
-        from .simulate import Infeasible
-        from .specimens import UnsupportedError
         text = self.case_toml(g, name, young, density, eps, rate)
         c = runner.run_many([(text, self.reader(g))])[0]
         if isinstance(c, Infeasible):
@@ -348,7 +350,6 @@ def _write_md(out_dir, rep):
           f"{rep['wall_seconds']} s."]
     choice = rep.get("resolution_choice") or {}
     if choice.get("mode") == "auto":
-        from . import budget
         L += ["", budget.describe(choice) + "."]
     with open(os.path.join(out_dir, "report.md"), "w") as fh:
         fh.write("\n".join(L) + "\n")
@@ -388,3 +389,6 @@ def _plot(out_dir, held, ucs_fit, p_all, mats, base_res, oof):
     fig.tight_layout()
     fig.savefig(os.path.join(out_dir, "strength_rate.png"), dpi=110)
     plt.close(fig)
+
+
+KIND = DynamicStrength()

@@ -1,15 +1,15 @@
-#!/usr/bin/python3
-"""Loader and validator for ldem measured datasets (the format is specified in FORMAT.md).
+"""Loader and validator for ldem measured datasets (the format: validation/measured/FORMAT.md).
 
-    from dataset import load_dataset, DatasetError
+    from ldemloop.dataset import load_dataset, DatasetError
     ds = load_dataset("validation/measured/gregoire2013_beams")
     hn = ds.data["hn_load_cmod"]          # a Curve: hn.x, hn.y, hn.y_min, hn.y_max in SI units
     ds.split.calibration[0].mask          # the rows of hn that are for calibration
 
-CLI:  /usr/bin/python3 validation/measured/dataset.py DATASET_DIR
+CLI:  /usr/bin/python3 -m ldemloop.dataset DATASET_DIR
 prints a summary of the dataset, or the error (exit status 2).
 
-Only the Python standard library (tomllib, csv) and numpy are used.
+What each experiment kind adds (its specimen keys and checks, the axes of its curves, the data it needs) is
+the kind's schema (ldemloop/kinds/<kind>.py, `kind.Kind`); this module knows no kind by name.
 """
 
 from __future__ import annotations
@@ -25,6 +25,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .errors import DatasetError
+from .kinds import KINDS
+
 FORMAT_VERSION = 1
 EXPERIMENT_FILE = "experiment.toml"
 PROVENANCE_FILE = "PROVENANCE.md"
@@ -33,24 +36,6 @@ PROVENANCE_FILE = "PROVENANCE.md"
 # --------------------------------------------------------------------------------------------------
 # Errors
 # --------------------------------------------------------------------------------------------------
-
-class DatasetError(Exception):
-    """A malformed dataset. `file` is the file at fault, `where` the key or column, `value` the value."""
-
-    def __init__(self, file: str, where: str, message: str, value=None, line: int | None = None):
-        self.file = file
-        self.where = where
-        self.value = value
-        self.line = line
-        self.message = message
-        text = file
-        if where:
-            text += f": {where}"
-        text += f": {message}"
-        if line is not None:
-            text += f" (line {line})"
-        super().__init__(text)
-
 
 def _suggest(word: str, allowed) -> str:
     allowed = sorted(allowed)
@@ -235,50 +220,6 @@ PROPERTY_KEYS = {"value", "unit", "status", "sd", "n", "bounds", "source", "note
 STATUSES = ("known", "fit")
 
 SPECIMEN_COMMON_KEYS = {"description": "text", "note": "text", "loading": "table"}
-
-KINDS = {
-    "three_point_bending": {
-        "x": {"deflection", "cmod", "crack_opening", "ctod", "stroke", "time"},
-        "y": {"load"},
-        "needs": "curve",
-    },
-    "wedge_splitting": {
-        "x": {"cmod", "load_line_displacement", "crack_opening", "ctod", "stroke", "time"},
-        "y": {"splitting_force", "vertical_force", "load"},
-        "needs": "curve",
-    },
-    "l_shaped_panel": {
-        "x": {"displacement", "cmod", "crack_opening", "stroke", "time"},
-        "y": {"load"},
-        "needs": "curve",
-    },
-    "brazilian_disc": {
-        "x": {"platen_displacement", "displacement", "stroke", "time"},
-        "y": {"load", "stress"},
-        "needs": "curve",
-    },
-    "uniaxial_compression": {
-        "x": {"strain", "displacement", "platen_displacement", "stroke", "time"},
-        "y": {"stress", "load"},
-        "needs": "curve",
-    },
-    "uniaxial_tension": {
-        "x": {"strain", "displacement", "crack_opening", "stroke", "time"},
-        "y": {"stress", "load"},
-        "needs": "curve",
-    },
-    "dynamic_strength": {
-        "x": {"strain", "time"},
-        "y": {"stress", "strain_rate"},
-        "needs": "table",
-        "table_columns": ("strain_rate", "strength"),
-    },
-    "pmma_crack_path": {
-        "x": {"displacement", "stroke", "time"},
-        "y": {"load"},
-        "needs": "path",
-    },
-}
 
 CONTROLS = {
     # control: dimension of loading.rate (None: no rate may be given)
@@ -604,154 +545,17 @@ class _Toml:
 # Specimens
 # --------------------------------------------------------------------------------------------------
 
-SPECIMEN_KEYS = {
-    "three_point_bending": {"span", "depth", "thickness", "length", "notch_depth", "notch_width"},
-    "wedge_splitting": {"width", "height", "thickness", "notch_depth", "load_line_depth", "groove_depth",
-                        "wedge_angle"},
-    "l_shaped_panel": {"size", "cutout_size", "thickness", "load_offset"},
-    "brazilian_disc": {"diameter", "thickness"},
-    "uniaxial_compression": {"shape", "diameter", "width", "depth", "length"},
-    "uniaxial_tension": {"shape", "diameter", "width", "depth", "length", "notch_depth"},
-    "dynamic_strength": {"shape", "diameter", "width", "depth", "length"},
-    "pmma_crack_path": {"width", "height", "thickness", "holes", "notches"},
-}
-
-
 def _parse_specimen(t: _Toml, kind: str, name: str, raw: dict) -> dict:
     p = f"specimens.{name}"
-    t.check_keys(raw, p, SPECIMEN_KEYS[kind] | set(SPECIMEN_COMMON_KEYS))
+    k = KINDS[kind]
+    t.check_keys(raw, p, set(k.specimen_keys) | set(SPECIMEN_COMMON_KEYS))
     s: dict = {}
-    for k in ("description", "note"):
-        if k in raw:
-            s[k] = t.string(raw[k], f"{p}.{k}")
+    for key in ("description", "note"):
+        if key in raw:
+            s[key] = t.string(raw[key], f"{p}.{key}")
     if "loading" in raw:
         s["loading"] = _parse_loading(t, t.table(raw, "loading", p), f"{p}.loading", partial=True)
-
-    if kind == "three_point_bending":
-        for k in ("span", "depth", "thickness"):
-            s[k] = t.positive(raw, k, p)
-        s["length"] = t.positive(raw, "length", p, required=False)
-        if s["length"] is None:
-            s["length"] = s["span"]
-        elif s["length"] < s["span"]:
-            raise t.error(f"{p}.length", f"= {s['length']:g} m is shorter than the span {s['span']:g} m: "
-                          "the beam cannot rest on its supports", value=s["length"])
-        s["notch_depth"] = t.positive(raw, "notch_depth", p, required=False, allow_zero=True) or 0.0
-        if s["notch_depth"] >= s["depth"]:
-            raise t.error(f"{p}.notch_depth", f"= {s['notch_depth']:g} m is not smaller than the depth "
-                          f"{s['depth']:g} m: the notch would cut through the beam", value=s["notch_depth"])
-        w = t.positive(raw, "notch_width", p, required=False)
-        if w is not None:
-            if s["notch_depth"] == 0:
-                raise t.error(f"{p}.notch_width", "is given but notch_depth is 0 (an unnotched beam)", value=w)
-            if w >= s["span"]:
-                raise t.error(f"{p}.notch_width", f"= {w:g} m is not smaller than the span {s['span']:g} m",
-                              value=w)
-            s["notch_width"] = w
-
-    elif kind == "wedge_splitting":
-        for k in ("width", "height", "thickness", "notch_depth"):
-            s[k] = t.positive(raw, k, p)
-        if s["notch_depth"] >= s["height"]:
-            raise t.error(f"{p}.notch_depth", f"= {s['notch_depth']:g} m is not smaller than the height "
-                          f"{s['height']:g} m", value=s["notch_depth"])
-        for k in ("load_line_depth", "groove_depth"):
-            v = t.positive(raw, k, p, required=False, allow_zero=True)
-            if v is not None:
-                if v >= s["notch_depth"]:
-                    raise t.error(f"{p}.{k}", f"= {v:g} m must be smaller than notch_depth "
-                                  f"{s['notch_depth']:g} m", value=v)
-                s[k] = v
-        a = t.positive(raw, "wedge_angle", p, dimension="angle", required=False)
-        if a is not None:
-            if a >= math.pi / 2:
-                raise t.error(f"{p}.wedge_angle", f"= {a:g} rad must be below 90°", value=a)
-            s["wedge_angle"] = a
-
-    elif kind == "l_shaped_panel":
-        for k in ("size", "cutout_size", "thickness"):
-            s[k] = t.positive(raw, k, p)
-        if s["cutout_size"] >= s["size"]:
-            raise t.error(f"{p}.cutout_size", f"= {s['cutout_size']:g} m is not smaller than the panel size "
-                          f"{s['size']:g} m: nothing of the panel would be left", value=s["cutout_size"])
-        v = t.positive(raw, "load_offset", p, required=False, allow_zero=True)
-        if v is not None:
-            if v >= s["cutout_size"]:
-                raise t.error(f"{p}.load_offset", f"= {v:g} m is not smaller than the free length of the "
-                              f"loaded arm (cutout_size = {s['cutout_size']:g} m)", value=v)
-            s["load_offset"] = v
-
-    elif kind == "brazilian_disc":
-        for k in ("diameter", "thickness"):
-            s[k] = t.positive(raw, k, p)
-
-    elif kind in ("uniaxial_compression", "uniaxial_tension", "dynamic_strength"):
-        if "shape" not in raw:
-            raise t.error(f"{p}.shape", "is required but missing (\"cylinder\" or \"prism\")")
-        shape = t.string(raw["shape"], f"{p}.shape", choices=("cylinder", "prism"))
-        s["shape"] = shape
-        s["length"] = t.positive(raw, "length", p)
-        if shape == "cylinder":
-            s["diameter"] = t.positive(raw, "diameter", p)
-            for k in ("width", "depth"):
-                if k in raw:
-                    raise t.error(f"{p}.{k}", "is a key of a prism, not of a cylinder", value=raw[k])
-            lateral = s["diameter"]
-        else:
-            s["width"] = t.positive(raw, "width", p)
-            s["depth"] = t.positive(raw, "depth", p)
-            if "diameter" in raw:
-                raise t.error(f"{p}.diameter", "is a key of a cylinder, not of a prism", value=raw["diameter"])
-            lateral = min(s["width"], s["depth"])
-        if kind == "uniaxial_tension":
-            v = t.positive(raw, "notch_depth", p, required=False, allow_zero=True)
-            if v is not None:
-                if 2 * v >= lateral:
-                    raise t.error(f"{p}.notch_depth", f"= {v:g} m: two notches of this depth meet across "
-                                  f"the {lateral:g} m section", value=v)
-                s["notch_depth"] = v
-
-    elif kind == "pmma_crack_path":
-        for k in ("width", "height", "thickness"):
-            s[k] = t.positive(raw, k, p)
-        W, H = s["width"], s["height"]
-        tol = 1e-9 * max(W, H)
-
-        def inside(pt, margin=0.0):
-            return -tol + margin <= pt[0] <= W + tol - margin and -tol + margin <= pt[1] <= H + tol - margin
-
-        holes = []
-        for i, h in enumerate(raw.get("holes", [])):
-            hp = f"{p}.holes[{i}]"
-            if not isinstance(h, dict):
-                raise t.error(hp, "must be a table { center = [x, y], radius = r }", value=h)
-            t.check_keys(h, hp, {"center", "radius"}, required=("center", "radius"))
-            c = t.point(h["center"], f"{hp}.center")
-            r = t.positive(h, "radius", hp)
-            if not (c[0] - r > -tol and c[0] + r < W + tol and c[1] - r > -tol and c[1] + r < H + tol):
-                raise t.error(f"{hp}", f"hole of radius {r:g} m at ({c[0]:g}, {c[1]:g}) m does not lie inside "
-                              f"the {W:g} × {H:g} m plate", value=c)
-            holes.append({"center": c, "radius": r})
-        notches = []
-        for i, n in enumerate(raw.get("notches", [])):
-            np_ = f"{p}.notches[{i}]"
-            if not isinstance(n, dict):
-                raise t.error(np_, "must be a table { from = [x, y], to = [x, y] }", value=n)
-            t.check_keys(n, np_, {"from", "to", "width"}, required=("from", "to"))
-            a = t.point(n["from"], f"{np_}.from")
-            b = t.point(n["to"], f"{np_}.to")
-            for key, pt in (("from", a), ("to", b)):
-                if not inside(pt):
-                    raise t.error(f"{np_}.{key}", f"= ({pt[0]:g}, {pt[1]:g}) m lies outside the {W:g} × {H:g} m "
-                                  "plate", value=pt)
-            if math.hypot(b[0] - a[0], b[1] - a[1]) <= tol:
-                raise t.error(np_, "has zero length (from = to)", value=a)
-            entry = {"from": a, "to": b}
-            if "width" in n:
-                entry["width"] = t.positive(n, "width", np_)
-            notches.append(entry)
-        s["holes"] = holes
-        s["notches"] = notches
+    s.update(k.parse_specimen(t, raw, p))
     return s
 
 
@@ -824,16 +628,11 @@ def _parse_loading(t: _Toml, raw: dict, p: str, partial=False) -> dict:
 
 
 def _check_loading_geometry(t: _Toml, kind: str, loading: dict, specimen: dict, p: str, sname: str):
-    if kind == "brazilian_disc" and "bearing_width" in loading:
-        if loading["bearing_width"] >= specimen["diameter"]:
-            raise t.error(f"{p}.bearing_width", f"= {loading['bearing_width']:g} m is not smaller than the "
-                          f"diameter {specimen['diameter']:g} m of specimen {sname}", value=loading["bearing_width"])
+    k = KINDS[kind]
+    k.check_loading(t, loading, specimen, p, sname)
     for i, c in enumerate(loading.get("contact", [])):
-        if kind == "pmma_crack_path":
-            extent = specimen["height"] if c["edge"] in ("x_min", "x_max") else specimen["width"]
-        elif kind == "l_shaped_panel":
-            extent = specimen["size"]
-        else:
+        extent = k.contact_edge_length(specimen, c["edge"])
+        if extent is None:
             continue
         if c["from"] < -1e-12 or c["to"] > extent * (1 + 1e-9):
             raise t.error(f"{p}.contact[{i}]", f"from {c['from']:g} m to {c['to']:g} m runs off the "
@@ -1131,8 +930,8 @@ def _parse_data(t: _Toml, root: str, kind: str, name: str, raw: dict, specimens:
         for k in ("x", "y"):
             if k not in raw:
                 raise t.error(f"{p}.{k}", "is required for a curve (the quantity on that axis)")
-        xq = t.string(raw["x"], f"{p}.x", choices=spec["x"])
-        yq = t.string(raw["y"], f"{p}.y", choices=spec["y"])
+        xq = t.string(raw["x"], f"{p}.x", choices=spec.x_quantities)
+        yq = t.string(raw["y"], f"{p}.y", choices=spec.y_quantities)
         x = need(xq, f"{p}.x = \"{xq}\"")
         ys = [n for n in (yq, f"{yq}_mean", f"{yq}_min", f"{yq}_max") if n in cols]
         if not ys:
@@ -1197,23 +996,14 @@ def _parse_data(t: _Toml, root: str, kind: str, name: str, raw: dict, specimens:
                 raise DatasetError(rel, f"column {n}", "is empty: a path may not have missing points",
                                    value="", line=row_lines[bad[0]])
         path = Path(**common)
-        s = specimens[specimen]
-        if kind == "pmma_crack_path":
-            W, H = s["width"], s["height"]
-            tol = 1e-6 * max(W, H)
-            bad = np.where((px < -tol) | (px > W + tol) | (py < -tol) | (py > H + tol))[0]
-            if bad.size:
-                i = bad[0]
-                raise DatasetError(rel, "column x", f"point ({px[i]:g}, {py[i]:g}) m lies outside "
-                                   f"the {W:g} × {H:g} m plate of specimen {specimen}", value=(px[i], py[i]),
-                                   line=row_lines[i])
+        spec.check_path(rel, px, py, specimens[specimen], specimen, row_lines)
         return path
 
     # table
     for k in ("x", "y"):
         if k in raw:
             raise t.error(f"{p}.{k}", "is only for curves and paths", value=raw[k])
-    for col in spec.get("table_columns", ()):
+    for col in spec.table_columns:
         v = need(col, f"every table of a {kind} dataset needs it")
         if np.all(np.isnan(v)):
             raise DatasetError(rel, f"column {col}", "has no values", value=col, line=header_line)
@@ -1385,7 +1175,7 @@ def load_dataset(path: str) -> Dataset:
         if not isinstance(draw, dict):
             raise t.error(f"data.{dname}", "must be a table [data.NAME]", value=draw)
         data[dname] = _parse_data(t, path, kind, dname, draw, specimens, materials, warnings)
-    need = KINDS[kind]["needs"]
+    need = KINDS[kind].needs
     if not any(d.type == need for d in data.values()):
         raise t.error("data", f"a {kind} dataset needs at least one {need} (type = \"{need}\")")
     groups: dict[str, list[Data]] = {}

@@ -1,0 +1,52 @@
+"""ldem loop: measured dataset -> simulated test -> fit -> residual -> candidate effects -> report.
+
+    ldem loop DATASET_DIR [--out OUT_DIR] ...                    (the ldem binary runs this with itself)
+    /usr/bin/python3 -m ldemloop DATASET_DIR --ldem PATH_TO_LDEM --out OUT_DIR [--jobs 2]
+                                 [--resolution auto|test|coarse|normal] [--budget MINUTES]
+                                 [--cache DIR] [--effects a,b] [--event-steps]
+
+Exit status: 0 success; 2 a bad dataset or one the loop cannot simulate (the message names the file, key,
+value, or the kind and what is supported); 1 a failed simulation (with the tail of ldem's stderr).
+Writes OUT_DIR/report.json, report.md, curves.png and OUT_DIR/runs/ (the cached simulations).
+"""
+
+import argparse
+import sys
+
+from .budget import DEFAULT_BUDGET_MIN
+from .errors import DatasetError, UnsupportedError
+from .run import run_loop
+from .simulate import SimulationError
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="ldem loop", description=__doc__.splitlines()[1])
+    ap.add_argument("dataset")
+    ap.add_argument("--ldem", required=True, help="path of the ldem binary")
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--jobs", type=int, default=2, help="simulations at once (at most 2)")
+    ap.add_argument("--resolution", choices=("auto", "test", "coarse", "normal"), default="auto",
+                    help="lattice: auto (default: the finest whose estimated loop time fits --budget, from a timed "
+                         "probe run on the test lattice), test (self-tests), coarse, normal")
+    ap.add_argument("--budget", type=float, default=DEFAULT_BUDGET_MIN, metavar="MINUTES",
+                    help=f"loop time budget of --resolution auto (default {DEFAULT_BUDGET_MIN:g} min)")
+    ap.add_argument("--cache", default=None, help="directory of the run cache (default OUT_DIR)")
+    ap.add_argument("--effects", default=None, help="comma-separated subset of the candidate effects")
+    ap.add_argument("--event-steps", action="store_true",
+                    help="quasi-static runs in event steps (event_bars = 1, tolerance 1e-6): curves that do not "
+                         "depend on the increment, at 10-30x the run time")
+    a = ap.parse_args(argv)
+    try:
+        if not a.budget > 0:
+            ap.error(f"--budget: = {a.budget:g} min must be positive")
+        run_loop(a.dataset, a.ldem, a.out, a.jobs, a.resolution, a.cache,
+                 only_effects=a.effects.split(",") if a.effects else None, budget_min=a.budget,
+                 event_steps=a.event_steps)
+    except (DatasetError, UnsupportedError) as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except SimulationError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 1
+    return 0
+
