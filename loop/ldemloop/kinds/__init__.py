@@ -21,6 +21,7 @@ KIND_MODULES = (
     "uniaxial_tension",
     "dynamic_strength",
     "pmma_crack_path",
+    "compact_tension",
 )
 
 
