@@ -22,6 +22,7 @@ KIND_MODULES = (
     "dynamic_strength",
     "pmma_crack_path",
     "compact_tension",
+    "double_cantilever_beam",
 )
 
 
