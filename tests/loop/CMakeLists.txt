@@ -76,6 +76,12 @@ foreach(kind wedge_splitting brazilian_disc uniaxial_tension uniaxial_compressio
   set_tests_properties(loop/kind_${kind} PROPERTIES LABELS slow TIMEOUT 300)
 endforeach()
 
+# The compact tension and DCB builders elastic on their three lattices against Saxena & Hudak's C(T) compliance
+# and Kanninen's DCB: more compliant by less than 30 %, converging (six elastic runs, ~40 s).
+add_test(NAME loop/kind_compliance
+         COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_kind_compliance.py $<TARGET_FILE:ldem>)
+set_tests_properties(loop/kind_compliance PROPERTIES LABELS slow TIMEOUT 300)
+
 # The plate builder (pmma_crack_path): the case it writes for a synthetic plate, its errors, and the crack
 # path read from a real run against the notch (one small run, ~10 s).
 add_test(NAME loop/plate COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_plate.py $<TARGET_FILE:ldem>)
