@@ -12,16 +12,16 @@ force_displacement.png and cracks.png.  Exit status 1 if a run fails or a ledger
 close within 1% of the maximum external work.
 """
 import argparse
-import csv
 import json
 import os
 import shutil
-import subprocess
 import sys
 import time
 
 import h5py
 import numpy as np
+
+from ldemloop import ldemrun
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
@@ -39,18 +39,12 @@ def wave_plateau_force(plane_strain):
 
 
 def run(ldem, case, out, threads, sets):
-    cmd = [ldem, "run", case, "-o", out, "-q", "-t", str(threads), "--no-plots"]
-    for s in sets:
-        cmd += ["--set", s]
     t0 = time.time()
-    subprocess.run(cmd, check=True)
+    ldemrun.run(ldem, case, out, sets, threads=threads)
     return time.time() - t0
 
 
-def read_csv(path):
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+read_csv = ldemrun.read_csv
 
 
 def cut_notch(pack_dir, packing_csv):

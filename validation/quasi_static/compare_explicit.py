@@ -17,11 +17,12 @@ import argparse
 import csv
 import json
 import os
-import subprocess
 import sys
 import time
 
 import numpy as np
+
+from ldemloop import ldemrun
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
@@ -37,10 +38,9 @@ RMS_TOLERANCE = 0.03
 
 def run(ldem, case, out, extra=()):
     t0 = time.time()
-    cmd = [ldem, "run", case, "--out", out, "--quiet", "--no-plots", *extra]
-    p = subprocess.run(cmd, capture_output=True, text=True)
+    p = ldemrun.run(ldem, case, out, extra=extra, check=False)
     if p.returncode != 0:
-        sys.exit(f"error: {' '.join(cmd)} failed:\n{p.stderr[-2000:]}")
+        sys.exit(f"error: {' '.join(p.args)} failed:\n{p.stderr[-2000:]}")
     return time.time() - t0
 
 

@@ -21,6 +21,8 @@ import time
 import h5py
 import numpy as np
 
+from ldemloop import ldemrun
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 CASES = os.path.join(ROOT, "cases", "zhang_paulino")
@@ -29,17 +31,12 @@ RAYLEIGH = REF["wave_speeds_m_per_s"]["rayleigh_lattice_nu_0.25"]
 
 
 def run(ldem, case, out, sets=(), plots=False):
-    cmd = [ldem, "run", os.path.join(CASES, case), "--out", out, "--quiet", "--threads", "1"]
-    if not plots:
-        cmd.append("--no-plots")
-    for s in sets:
-        cmd += ["--set", s]
     t0 = time.time()
-    proc = subprocess.run(cmd, capture_output=True, text=True)
+    proc = ldemrun.run(ldem, os.path.join(CASES, case), out, sets, threads=1, plots=plots, check=False)
     if proc.returncode != 0:
         sys.stderr.write(proc.stderr)
-        raise SystemExit(f"run failed: {' '.join(cmd)}")
-    summary = json.load(open(os.path.join(out, "summary.json")))
+        raise SystemExit(f"run failed: {' '.join(proc.args)}")
+    summary = ldemrun.read_summary(out)
     summary["_wall"] = time.time() - t0
     summary["_mean_broken_y"] = mean_broken_y(out)
     return summary

@@ -17,12 +17,12 @@ without --check to print all three ways.
 """
 
 import argparse
-import json
 import os
-import subprocess
 import sys
 import tempfile
 import time
+
+from ldemloop import ldemrun
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 FINALS = (5.65e-4, 5.75e-4)
@@ -33,16 +33,12 @@ TOLERANCE = 0.02  # see the docstring: twice the largest spread measured over ei
 
 
 def run(ldem, out, final, settings):
-    args = [ldem, "run", os.path.join(HERE, "case.toml"), "-o", out, "-t", "1",
-            "--set", f"quasi_static.final_control={final!r}"]
-    for k, v in settings.items():
-        args += ["--set", f"{k}={v}"]
+    sets = [f"quasi_static.final_control={final!r}"] + [f"{k}={v}" for k, v in settings.items()]
     t0 = time.time()
-    p = subprocess.run(args, capture_output=True, text=True)
+    p = ldemrun.run(ldem, os.path.join(HERE, "case.toml"), out, sets, threads=1, quiet=False, plots=True, check=False)
     if p.returncode != 0:
-        raise SystemExit(f"{' '.join(args)} failed ({p.returncode}): {p.stderr.strip()[-400:]}")
-    with open(os.path.join(out, "summary.json")) as f:
-        s = json.load(f)
+        raise SystemExit(f"{' '.join(p.args)} failed ({p.returncode}): {p.stderr.strip()[-400:]}")
+    s = ldemrun.read_summary(out)
     return s["quasi_static"]["peak_reaction"], s["broken_bars"], time.time() - t0
 
 
