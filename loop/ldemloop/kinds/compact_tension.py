@@ -11,7 +11,7 @@ from ..kind import (RESOLUTION_MODULES, CurveKind, SectionGeometry, SimCurve, bo
                     read_reactions, toml_float, toml_point, unconverged_steps, z_supports)
 
 # ASTM E399 proportions, in units of the width W (load line to back face): the front face 0.25 W ahead of the
-# load line, the height 1.2 W, the pin-hole centres 0.275 W either side of the crack plane (Fig. A4.1 there).
+# load line, the height 1.2 W, the pin-hole centres 0.275 W either side of the crack plane.
 FRONT = 0.25
 HEIGHT = 1.2
 PIN_OFFSET = 0.275
