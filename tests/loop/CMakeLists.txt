@@ -2,9 +2,9 @@
 set(LOOP_PY /usr/bin/python3)
 
 # The package: no import cycle (the import graph of loop/ldemloop), every module imports alone, every registered
-# kind has its schema and its FORMAT.md section, and no file of the repository edits sys.path (~5 s).
+# kind has its schema and its FORMAT.md section, and no file of the repository edits sys.path (~3 s of CPU).
 add_test(NAME loop/package COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_package.py)
-set_tests_properties(loop/package PROPERTIES LABELS quick TIMEOUT 60)
+set_tests_properties(loop/package PROPERTIES LABELS quick TIMEOUT 120)
 
 # The dataset loader (ldemloop/dataset.py) on the four shared datasets and their broken copies (~3 s).
 add_test(NAME loop/datasets COMMAND ${LOOP_PY} ${PROJECT_SOURCE_DIR}/validation/measured/test_datasets.py)

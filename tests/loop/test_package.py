@@ -15,9 +15,11 @@
 """
 
 import ast
+import importlib
+import importlib.machinery
+import importlib.util
 import os
 import re
-import subprocess
 import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -78,6 +80,43 @@ def imports_of(name, path, mods):
     return out
 
 
+def imports_alone(loop_dir, names):
+    """The modules of `names` that fail to import in an interpreter that has imported nothing of the package:
+    a child forked per module from this process, which has imported only the third-party libraries (so that
+    each child does not pay for numpy and scipy again). Returns ["module: last line of the error", ...]."""
+    for lib in ("numpy", "scipy.optimize", "scipy.sparse", "scipy.spatial", "h5py"):
+        try:
+            __import__(lib)
+        except ImportError:
+            pass
+    assert not any(m == PACKAGE or m.startswith(PACKAGE + ".") for m in sys.modules), "the package is imported"
+    bad = []
+    for name in names:
+        r, w = os.pipe()
+        pid = os.fork()
+        if pid == 0:
+            os.close(r)
+            try:
+                # the package from loop_dir (not from the module path: the tree under test may be another one)
+                spec = importlib.machinery.PathFinder.find_spec(PACKAGE, [loop_dir])
+                pkg = importlib.util.module_from_spec(spec)
+                sys.modules[PACKAGE] = pkg
+                spec.loader.exec_module(pkg)
+                importlib.import_module(name)
+                code = 0
+            except BaseException as e:  # noqa: BLE001 - any failure to import is the finding
+                os.write(w, f"{type(e).__name__}: {e}".encode()[:2000])
+                code = 1
+            os._exit(code)
+        os.close(w)
+        with os.fdopen(r, "rb") as fh:
+            msg = fh.read().decode(errors="replace")
+        _, status = os.waitpid(pid, 0)
+        if status != 0:
+            bad.append(f"{name}: {msg or status}")
+    return bad
+
+
 def find_cycle(graph):
     """A cycle of the directed graph as a list of nodes (first = last), or None."""
     state, stack = {}, []
@@ -113,15 +152,7 @@ def main():
     cycle = find_cycle(graph)
     check("no import cycle in the package", cycle is None, " -> ".join(cycle or []))
 
-    env = dict(os.environ, PYTHONPATH=loop_dir)
-    bad = []
-    for name in sorted(mods):
-        if name.endswith("__main__"):
-            continue
-        p = subprocess.run([sys.executable, "-c", f"import {name}"], env=env, capture_output=True, text=True,
-                           cwd="/")
-        if p.returncode != 0:
-            bad.append(f"{name}: {p.stderr.strip().splitlines()[-1] if p.stderr.strip() else p.returncode}")
+    bad = imports_alone(loop_dir, sorted(m for m in mods if not m.endswith("__main__")))
     check(f"every module imports alone ({len(mods) - 1} modules)", not bad, "; ".join(bad))
 
     if loop_dir == os.path.join(ROOT, "loop"):
@@ -139,7 +170,7 @@ def main():
         for top in ("loop", "validation", "tests", "post", "notebooks", "python"):
             for d, _, files in os.walk(os.path.join(ROOT, top)):
                 for f in files:
-                    if not f.endswith((".py", ".ipynb")) or f == os.path.basename(__file__):
+                    if not f.endswith((".py", ".ipynb")):
                         continue
                     path = os.path.join(d, f)
                     text = open(path, encoding="utf-8", errors="replace").read()
