@@ -7,4 +7,5 @@ file(GLOB LDEM_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(ldem ${LDEM_APP_SOURCES})
 target_include_directories(ldem PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_definitions(ldem PRIVATE LDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(ldem PRIVATE ldem_driver CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json ldem_warnings)
+target_link_libraries(ldem PRIVATE ldem_driver OpenMP::OpenMP_CXX CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json
+                      ldem_warnings)

@@ -202,8 +202,9 @@ damping = 0.0
       "checksum=%.17g\n",
       model.network().nodes.size(), bonds, threads, steps, sim->dt(), setup_s, wall,
       1e3 * wall / steps, static_cast<double>(bonds) * steps / wall, cpu / wall, busy_cores,
-      sim->active_contacts(), sim->contact_candidates(), sim->neighbour_list_builds(),
-      sim->broken_bar_count(), slabs, largest_slab, checksum);
+      bonded_particles(*sim)->active_contacts(), bonded_particles(*sim)->contact_candidates(),
+      bonded_particles(*sim)->neighbour_list_builds(), sim->broken_bar_count(), slabs, largest_slab,
+      checksum);
   return 0;
 }
 

@@ -51,6 +51,7 @@
 // sheared flag) — plain data for a structure-of-arrays store beside the bond arrays.
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
@@ -132,7 +133,7 @@ inline V3T<T> transverse(const V3T<T>& n, const V3T<T>& v) {
 
 // |x|, √x and the 0/1 axis choice of normal_to, per element type T of the templates below: double
 // here; the bond loop specialises LaneMath (√ only: normal_to is not used on lanes) for its lane
-// vectors (several bonds at once, one per lane: solver/particle_dynamics.cpp) with the same bits
+// vectors (several bonds at once, one per lane: particles/bonded_particle_forces.cpp) with the same bits
 // per lane.
 template <class T>
 struct LaneMath;
@@ -169,6 +170,10 @@ struct BondState {
   bool sheared = false;            // broken by the Mohr–Coulomb limit
 };
 
+// How a bond broke (BondResponse::mode); `stress`: by the particles' stress criterion, outside the
+// law (particles/particle_stress.hpp).
+enum class BondBreak : std::uint8_t { none = 0, tension = 1, shear = 2, stress = 3 };
+
 // Generalised forces ∂E/∂(deformation) (vectors ⊥ n like the deformation), the energies and the
 // new state.
 struct BondResponse {
@@ -178,11 +183,38 @@ struct BondResponse {
   double twist_moment = 0.0;               // M_t [N·m]
   double energy_normal = 0.0, energy_shear = 0.0, energy_bending = 0.0, energy_twist = 0.0;  // [J]
   BondState state;
-  bool broke = false;  // broke during this evaluation
+  bool broke = false;                // broke during this evaluation
+  BondBreak mode = BondBreak::none;  // how (tension or shear), when it broke
+  // What this evaluation added to state.mode_dissipation, term by term [J]: the beam modes'
+  // secant release (d_before − d)·W, and at a shear break what the beam modes (shear, bending,
+  // twist) and the normal part stored at that instant.
+  double softening_release = 0.0, beam_break_release = 0.0, normal_break_release = 0.0;
   [[nodiscard]] double stored_energy() const {
     return energy_normal + energy_shear + energy_bending + energy_twist;
   }
 };
+
+// The beam modes' generalised forces at secant integrity d: d·k_s·u_s, d·k_b·θ_b, d·k_t·θ_t, for
+// T = double (one bond, ParallelBond::respond) or a lane vector (several bonds at once: the
+// particle bond loop's undamaged groups, d = 1).  Each lane does what the double version does.
+template <class T>
+struct BeamActionT {
+  std::array<T, 3> shear_force{}, bending_moment{};
+  T twist_moment{};
+};
+template <class T>
+[[gnu::always_inline]] inline BeamActionT<T> beam_action(const T& d, const T& shear_stiffness,
+                                                         const T& bending_stiffness,
+                                                         const T& twist_stiffness,
+                                                         const BondDeformationT<T>& q) {
+  BeamActionT<T> out;
+  for (int k = 0; k < 3; ++k) {
+    out.shear_force[k] = d * shear_stiffness * q.shear[k];
+    out.bending_moment[k] = d * bending_stiffness * q.bending[k];
+  }
+  out.twist_moment = d * twist_stiffness * q.twist;
+  return out;
+}
 
 struct ParallelBond {
   RochaBilinear normal;            // EA = E·A [N], ε_p, ε_r
@@ -206,10 +238,17 @@ struct ParallelBond {
 
   // The law: deformation + state → forces, energies, new state.  Pure.
   [[nodiscard]] BondResponse evaluate(const BondDeformation& q, const BondState& old) const {
+    return respond(q.normal_elongation / rest_length, q, old);
+  }
+  // The same with the normal strain given (the bond loop forms it as ℓ·(1/L) − 1 from its
+  // column of 1/L; the normal elongation of q is then not read).  The one implementation of the
+  // law: ParallelBond::evaluate and the particle bond loop (particles/bonded_particle_forces.cpp)
+  // both call it.
+  [[nodiscard, gnu::always_inline]] BondResponse respond(double strain, const BondDeformation& q,
+                                                         const BondState& old) const {
     BondResponse out;
     out.state = old;
     if (broken(old)) return out;  // nothing is carried; the contact law takes over
-    const double strain = q.normal_elongation / rest_length;
     const double integrity_before = normal.integrity(old.max_normal_strain);
     out.normal_force = normal.force(strain, out.state.max_normal_strain);
     const double d = normal.integrity(out.state.max_normal_strain);
@@ -220,33 +259,41 @@ struct ParallelBond {
         (q.bending[0] * q.bending[0] + q.bending[1] * q.bending[1] + q.bending[2] * q.bending[2]);
     const double wt = 0.5 * twist_stiffness * q.twist * q.twist;
     // Secant damage at fixed deformation releases (d_before − d)·W (energy of a secant model).
-    out.state.mode_dissipation += (integrity_before - d) * (ws + wb + wt);
+    out.softening_release = (integrity_before - d) * (ws + wb + wt);
+    out.state.mode_dissipation += out.softening_release;
     if (normal.broken(out.state.max_normal_strain)) {
       out.normal_force = 0.0;
       out.broke = true;
+      out.mode = BondBreak::tension;
       return out;
     }
     out.energy_normal = normal.stored_energy(strain, out.state.max_normal_strain, rest_length);
     out.energy_shear = d * ws;
     out.energy_bending = d * wb;
     out.energy_twist = d * wt;
-    for (int k = 0; k < 3; ++k) {
-      out.shear_force[k] = d * shear_stiffness * q.shear[k];
-      out.bending_moment[k] = d * bending_stiffness * q.bending[k];
-    }
-    out.twist_moment = d * twist_stiffness * q.twist;
+    const BeamActionT<double> beam =
+        beam_action<double>(d, shear_stiffness, bending_stiffness, twist_stiffness, q);
+    out.shear_force = beam.shear_force;
+    out.bending_moment = beam.bending_moment;
+    out.twist_moment = beam.twist_moment;
     if (std::isfinite(cohesion)) {
       const double shear_stress =
           std::hypot(out.shear_force[0], out.shear_force[1], out.shear_force[2]) / area +
           (polar_moment > 0.0 ? std::abs(out.twist_moment) * bond_radius / polar_moment : 0.0);
       const double compression = -out.normal_force / area;
       if (shear_stress > cohesion + compression * friction_tangent) {
-        BondState state = out.state;
-        state.mode_dissipation += out.stored_energy();
-        state.sheared = true;
-        out = BondResponse{};
-        out.state = state;
-        out.broke = true;
+        // A brittle shear break: what the bond stores at this instant is released at once.
+        BondResponse broke;
+        broke.state = out.state;
+        broke.softening_release = out.softening_release;
+        broke.beam_break_release = out.energy_shear + out.energy_bending + out.energy_twist;
+        broke.normal_break_release = out.energy_normal;
+        broke.state.mode_dissipation += broke.beam_break_release;
+        broke.state.mode_dissipation += broke.normal_break_release;
+        broke.state.sheared = true;
+        broke.broke = true;
+        broke.mode = BondBreak::shear;
+        return broke;
       }
     }
     return out;

@@ -32,7 +32,7 @@ double Model::total_mass() const {
 
 namespace {
 
-// [particles] → packing → bonded ParticleModel + RotationalModel, and the face node sets.
+// [particles] → packing → bonded ParticleModel + BondedParticleSpec, and the face node sets.
 void build_particles(Model& model) {
   const CaseSpec& spec = model.spec;
   const ParticlesSpec& ps = spec.particles;
@@ -149,7 +149,7 @@ void build_particles(Model& model) {
   for (const WallSpec& w : spec.walls) {
     walls.push_back({w.name, w.point, w.normal, w.velocity, w.ramp_time});
   }
-  model.rotational = rotational_model(pm, contact, std::move(walls));
+  model.rotational = bonded_particle_spec(pm, contact, std::move(walls));
   model.rotational.contact_young_modulus =
       ps.contact_young_modulus > 0.0 ? ps.contact_young_modulus : ps.young_modulus;
   model.rotational.contact_poisson_ratio = ps.contact_poisson_ratio;
@@ -417,9 +417,10 @@ Model build_model(const CaseSpec& spec) {
 std::unique_ptr<Simulation> make_simulation(const Model& model, int threads) {
   std::unique_ptr<Simulation> sim;
   try {
-    sim = std::make_unique<Simulation>(model.network(), model.spec.solver, model.motions,
-                                       model.forces, model.probes, threads,
-                                       model.particles ? &model.rotational : nullptr);
+    sim = std::make_unique<Simulation>(
+        model.network(), model.spec.solver, model.motions, model.forces, model.probes, threads,
+        model.particles ? std::make_unique<BondedParticleForces>(model.network(), model.rotational)
+                        : nullptr);
   } catch (const std::invalid_argument& e) {
     throw CaseError(fmt::format("{}: {}", model.spec.source, e.what()));
   }

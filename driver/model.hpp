@@ -22,7 +22,7 @@ struct Model {
   // The particle front end ([particles]): the bonded packing and the rotational part the
   // Simulation takes; empty for the lattice.
   std::optional<ParticleModel> particles;
-  RotationalModel rotational;
+  BondedParticleSpec rotational;
   std::optional<GrainTexture> grains;  // [particles.grains]: the grain of each particle
   double solid_fraction = 0.0;         // of a generated packing (0 when read from a file)
   std::map<std::string, std::vector<std::uint32_t>> node_sets;  // built-in and user-defined

@@ -416,15 +416,16 @@ ExplicitRun::Impl::Impl(const CaseSpec& spec, const RunOptions& options)
   first_step = sim->state().step;
 }
 
-// The virial stress of the particles at the snapshot's t_n (solver/particle_stress.hpp): one
+// The virial stress of the particles at the snapshot's t_n (particles/particle_stress.hpp): one
 // extra force evaluation without commit per snapshot (measure(); the state is unchanged),
 // unless the stress criterion computes it every step anyway.
 std::vector<double> ExplicitRun::Impl::snapshot_stress() {
   if (!particle_run) return {};
-  sim->request_particle_stress(true);
+  BondedParticleForces& particles = *bonded_particles(*sim);
+  particles.request_particle_stress(true);
   sim->measure();
-  sim->request_particle_stress(false);
-  return sim->particle_stress();
+  particles.request_particle_stress(false);
+  return particles.particle_stress();
 }
 
 void ExplicitRun::Impl::write_snapshot() {
@@ -510,7 +511,7 @@ void ExplicitRun::Impl::fill_summary(const std::string& status_text, const Energ
     summary["stress_criterion"] = {
         {"tensile_strength", model.rotational.failure.tensile_strength},
         {"compressive_strength", model.rotational.failure.compressive_strength},
-        {"broken_bonds", sim->stress_broken_bonds()}};
+        {"broken_bonds", bonded_particles(*sim)->stress_broken_bonds()}};
   }
   if (net.bars.crushable()) summary["crushed_bars"] = sim->crushed_bar_count();
   summary["overrides"] = opt.overrides;

@@ -3,5 +3,4 @@
 # Depends on nothing else of ldem.
 file(GLOB LDEM_FRACTURE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(ldem_fracture STATIC ${LDEM_FRACTURE_SOURCES})
-target_include_directories(ldem_fracture PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ldem_fracture PUBLIC nlohmann_json::nlohmann_json PRIVATE ldem_warnings)

@@ -8,7 +8,7 @@
 
 namespace ldem {
 
-void add_sphere_impactor(ParticleModel& pm, RotationalModel& rm, const ImpactorSpec& spec) {
+void add_sphere_impactor(ParticleModel& pm, BondedParticleSpec& rm, const ImpactorSpec& spec) {
   if (pm.dimension != 3) throw std::invalid_argument("impactor: only 3D models take an impactor");
   if (!(spec.radius > 0.0) || !std::isfinite(spec.radius)) {
     throw std::invalid_argument("impactor: the radius must be a positive number");

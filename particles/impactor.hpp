@@ -2,12 +2,12 @@
 // A sphere impactor appended to a bonded packing: the SILC steel ball of Oladele, Bbosa &
 // Weatherley 2021 §2.1 ("a single, large DEM sphere ... prescribed with a constant velocity
 // commensurate with having fallen ... from a user-specified height").  The ball becomes the
-// network's last node (unbonded, mass M, inertia (2/5)·M·R²) and RotationalModel::impactor is set;
-// the integrator treats it as any particle (solver/particle_dynamics.hpp, SphereImpactor).
+// network's last node (unbonded, mass M, inertia (2/5)·M·R²) and BondedParticleSpec::impactor is
+// set; the integrator treats it as any particle (particles/bonded_particle_forces.hpp, SphereImpactor).
 #include <array>
 #include <string>
 
-#include "../solver/particle_dynamics.hpp"
+#include "bonded_particle_forces.hpp"
 #include "particle_model.hpp"
 
 namespace ldem {
@@ -25,6 +25,6 @@ struct ImpactorSpec {
 // Appends the impactor to `pm` (node, radius, inertia) and to `rm` (radius, inertia, impactor).
 // 3D only.  Throws std::invalid_argument for a bad spec or a ball that overlaps a particle (the
 // smallest gap is named).
-void add_sphere_impactor(ParticleModel& pm, RotationalModel& rm, const ImpactorSpec& spec);
+void add_sphere_impactor(ParticleModel& pm, BondedParticleSpec& rm, const ImpactorSpec& spec);
 
 }  // namespace ldem

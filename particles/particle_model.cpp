@@ -135,9 +135,9 @@ ParticleModel build_particle_model(const Packing& packing, const ParticleMateria
   return m;
 }
 
-RotationalModel rotational_model(const ParticleModel& m, const ContactLaw& contact,
-                                 std::vector<RigidWall> walls) {
-  RotationalModel r;
+BondedParticleSpec bonded_particle_spec(const ParticleModel& m, const ContactLaw& contact,
+                                        std::vector<RigidWall> walls) {
+  BondedParticleSpec r;
   r.dimension = m.dimension;
   r.radius = m.radius;
   r.inertia = m.moment_of_inertia;

@@ -16,7 +16,7 @@
 
 #include "../constitutive/parallel_bond.hpp"
 #include "../network/network.hpp"
-#include "../solver/particle_dynamics.hpp"
+#include "bonded_particle_forces.hpp"
 #include "packing.hpp"
 
 namespace ldem {
@@ -65,10 +65,10 @@ struct ParticleModel {
 // the longest such bond and the length limit).
 ParticleModel build_particle_model(const Packing& packing, const ParticleMaterial& material);
 
-// The rotational part the Simulation needs (solver/particle_dynamics.hpp): radii, inertia and the
-// bond modes of `m`, with the given contact law and walls.  Contact E and ν (for Hertz) default to
-// nothing: set them on the result.
-RotationalModel rotational_model(const ParticleModel& m, const ContactLaw& contact,
-                                 std::vector<RigidWall> walls = {});
+// What the bonded-particle force model needs besides the network (bonded_particle_forces.hpp):
+// radii, inertia and the bond modes of `m`, with the given contact law and walls.  Contact E and ν
+// (for Hertz) default to nothing: set them on the result.
+BondedParticleSpec bonded_particle_spec(const ParticleModel& m, const ContactLaw& contact,
+                                        std::vector<RigidWall> walls = {});
 
 }  // namespace ldem

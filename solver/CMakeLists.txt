@@ -1,12 +1,14 @@
-# The integrator, time step, boundary conditions, energy ledger, stiffness assembly.
+# The integrator, its force-model interface and the lattice bar model, time step, boundary
+# conditions, energy ledger, rotations, stiffness assembly and the quasi-static solver.
 file(GLOB LDEM_SOLVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(ldem_solver STATIC ${LDEM_SOLVER_SOURCES})
-target_link_libraries(ldem_solver PUBLIC ldem_network ldem_constitutive Eigen3::Eigen ldem_cholmod
-                      OpenMP::OpenMP_CXX PRIVATE ldem_warnings)
-# The particle step calls std::sqrt per bond and per contact: without errno, each one is a bare
-# square-root instruction (2 or 4 at once in the bond loop's lanes) instead of one behind a
-# domain check.  The square root is correctly rounded either way: the same results.
-# -Wno-psabi: the bond loop passes 32-byte lane vectors between inline functions of this file
-# only, compiled for AVX (bond_slab_avx); no such value crosses a call to another file.
-set_source_files_properties(particle_dynamics.cpp PROPERTIES COMPILE_OPTIONS
-                            "-fno-math-errno;-Wno-psabi")
+# Eigen and CHOLMOD appear in the headers (stiffness.hpp, cholmod_llt.hpp); OpenMP only inside.
+target_link_libraries(ldem_solver PUBLIC ldem_network Eigen3::Eigen ldem_cholmod
+                      PRIVATE OpenMP::OpenMP_CXX ldem_warnings)
+target_include_directories(ldem_solver PRIVATE ${PROJECT_SOURCE_DIR})
+# The rotation update calls std::sqrt per particle: without errno, each one is a bare
+# square-root instruction (2, 4 or 8 at once in its lanes) instead of one behind a domain check.
+# The square root is correctly rounded either way: the same results.  -Wno-psabi: lane vectors
+# pass between inline functions of this file only, compiled per lane set; none crosses a call to
+# another file.
+set_source_files_properties(rotation_step.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-Wno-psabi")

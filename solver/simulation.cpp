@@ -8,7 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "particle_run.hpp"
+#include "lanes.hpp"
+#include "rotation_step.hpp"
 #include "time_step.hpp"
 
 namespace ldem {
@@ -22,13 +23,41 @@ const char* axis_name(int c) {
   return c == 0 ? "x" : (c == 1 ? "y" : "z");
 }
 
+// The lattice bars as a force model: the bar loop (bar_forces below) in the slab colouring, the
+// mirror bars after it, and the per-slab sums of the ledger.  It works on the Simulation's own
+// columns, taken by reference when the Simulation builds it.
+class LatticeBarForces final : public ForceModel {
+ public:
+  LatticeBarForces(const Network& net, State& state, std::vector<double>& fx,
+                   std::vector<double>& fy, std::vector<double>& fz, const int& threads)
+      : net_(net), state_(state), fx_(fx), fy_(fy), fz_(fz), threads_(threads) {}
+  [[nodiscard]] CriticalStep critical_step(double damping) const override {
+    return ldem::critical_time_step(net_, damping);
+  }
+  void bind(const IntegratorColumns&) override { slabs_.resize(net_.bars.slab_count() + 1); }
+  void evaluate(bool energy, bool commit) override;
+  void add_energies(EnergyLedger& ledger) const override { slabs_.add_to(ledger); }
+
+ private:
+  template <bool kEnergy, bool kCommit, bool kCrush>
+  void bar_forces();  // F = −F_int(x_n) into f_; energies per slab when kEnergy
+  const Network& net_;
+  State& state_;
+  std::vector<double>&fx_, &fy_, &fz_;
+  const int& threads_;
+  SlabEnergies slabs_;
+  std::vector<double>& slab_stored_ = slabs_.stored;
+  std::vector<double>& slab_dissipated_ = slabs_.dissipated;
+  std::vector<double>& slab_work_now_ = slabs_.work_now;
+};
+
 }  // namespace
 
 Simulation::Simulation(const Network& net, SolverSettings settings,
                        std::vector<PrescribedMotion> motions, std::vector<AppliedForce> forces,
-                       std::vector<Probe> probes, int threads, const RotationalModel* rotational)
+                       std::vector<Probe> probes, int threads, std::unique_ptr<ForceModel> model)
     : net_(net),
-      rot_(rotational),
+      model_(std::move(model)),
       settings_(settings),
       motions_(std::move(motions)),
       forces_(std::move(forces)),
@@ -68,20 +97,9 @@ Simulation::Simulation(const Network& net, SolverSettings settings,
   }
   if (!(settings_.damping >= 0.0)) throw std::invalid_argument("solver.damping must be >= 0");
 
-  CriticalStep cs;
-  if (rot_) {
-    // Rotations and contacts stiffen the particle system beyond its bars: a safe bound
-    // (particle_dynamics.hpp) instead of the bars' power iteration.
-    if (rot_->inertia.size() != n) {
-      throw std::invalid_argument("rotational model: inertia does not match the node count");
-    }
-    cs.omega_max = particle_omega_bound(net.bars.node_a, net.bars.node_b, net.bars.stiffness,
-                                        net.bars.rest_length, net.nodes.mass, *rot_);
-    const double xi = settings_.damping / (2.0 * cs.omega_max);
-    cs.time_step = 2.0 / cs.omega_max * (std::sqrt(1.0 + xi * xi) - xi);
-  } else {
-    cs = ldem::critical_time_step(net, settings_.damping);
-  }
+  if (!model_) model_ = std::make_unique<LatticeBarForces>(net_, state_, fx_, fy_, fz_, threads_);
+  rotations_ = model_->rotations();
+  const CriticalStep cs = model_->critical_step(settings_.damping);
   dt_crit_ = cs.time_step;
   if (settings_.time_step > 0.0) {
     if (settings_.time_step > dt_crit_) {
@@ -121,7 +139,7 @@ Simulation::Simulation(const Network& net, SolverSettings settings,
   std::size_t dofs = 0;
   for (const auto& m : motions_) dofs += m.nodes.size();
   for (const auto& f : forces_) dofs += f.nodes.size();
-  if (rot_) dofs += 3 * rot_->walls.size();  // the force of each wall on the specimen
+  dofs += model_->boundary_dofs();  // e.g. the force of each wall on the specimen
   state_.boundary_force.assign(dofs, 0.0);
   boundary_force_now_.assign(dofs, 0.0);
 
@@ -138,9 +156,6 @@ Simulation::Simulation(const Network& net, SolverSettings settings,
   vnx_.assign(n, 0.0);
   vny_.assign(n, 0.0);
   vnz_.assign(n, 0.0);
-  slab_stored_.assign(net.bars.slab_count() + 1, 0.0);
-  slab_dissipated_.assign(net.bars.slab_count() + 1, 0.0);
-  slab_work_now_.assign(net.bars.slab_count() + 1, 0.0);
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
   block_kinetic_.assign(blocks, 0.0);
   block_old2_.assign(blocks, 0.0);
@@ -148,17 +163,48 @@ Simulation::Simulation(const Network& net, SolverSettings settings,
   block_bad_.assign(blocks, 0);
   reading_.reaction.assign(motions_.size(), 0.0);
   reading_.displacement.assign(motions_.size() + 3 * probes_.size(), 0.0);
-  if (rot_) {
-    setup_particles();
-    prun_->block_rot_old2.assign(blocks, 0.0);
-    prun_->block_rot_cross.assign(blocks, 0.0);
-    prun_->block_rot_new2.assign(blocks, 0.0);
-    prun_->block_moved2.assign(blocks, 0.0);
-    // One more "wall" column for the impactor (its force on the specimen, its travel).
-    const std::size_t gauges = rot_->walls.size() + (rot_->impactor ? 1 : 0);
-    reading_.wall_force.assign(gauges, 0.0);
-    reading_.wall_displacement.assign(gauges, 0.0);
+  if (rotations_) {
+    // ω_{−1/2} = 0 and q_0 = 1: the reference orientation.
+    if (rotations_->inertia->size() != n) {
+      throw std::invalid_argument("bonded-particle model: inertia does not match the node count");
+    }
+    inv_inertia_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      // (1/I of a node without inertia is checked, and refused, by the model's bind.)
+      const double inertia = (*rotations_->inertia)[i];
+      inv_inertia_[i] = inertia > 0.0 ? 1.0 / inertia : 0.0;
+    }
+    for (auto* v : {&wnx_, &wny_, &wnz_, &mx_, &my_, &mz_}) v->assign(n, 0.0);
+    state_.wx.assign(n, 0.0);
+    state_.wy.assign(n, 0.0);
+    state_.wz.assign(n, 0.0);
+    state_.qw.assign(n, 1.0);
+    state_.qx.assign(n, 0.0);
+    state_.qy.assign(n, 0.0);
+    state_.qz.assign(n, 0.0);
+    block_rot_old2_.assign(blocks, 0.0);
+    block_rot_cross_.assign(blocks, 0.0);
+    block_rot_new2_.assign(blocks, 0.0);
   }
+  IntegratorColumns columns;
+  columns.state = &state_;
+  columns.force[0] = &fx_;
+  columns.force[1] = &fy_;
+  columns.force[2] = &fz_;
+  if (rotations_) {
+    columns.moment[0] = &mx_;
+    columns.moment[1] = &my_;
+    columns.moment[2] = &mz_;
+  }
+  columns.boundary_force_now = &boundary_force_now_;
+  columns.boundary_offset = dofs - model_->boundary_dofs();
+  columns.dt = dt_;
+  columns.damping = settings_.damping;
+  columns.threads = threads_;
+  columns.node_blocks = blocks;
+  model_->bind(columns);
+  reading_.wall_force.assign(model_->gauges(), 0.0);
+  reading_.wall_displacement.assign(model_->gauges(), 0.0);
 }
 
 Simulation::~Simulation() = default;
@@ -179,16 +225,14 @@ void Simulation::load_state(State s) {
         "checkpoint does not match the model (node, bar or boundary count)");
   }
   state_ = std::move(s);
-  if (prun_) prun_->frames_current = false;  // the frames are of the state before
-  // The neighbour list is scratch: rebuilt at the loaded positions, springs taken by key.
-  if (rot_ && rot_->contacts) rebuild_neighbours();
+  model_->state_loaded();
 }
 
 // The hot loop.  For every bar of one slab, in stored order: current length from the updated
 // coordinates, engineering strain, the bar law (which updates ε_max), and the force along the
 // current bar direction scattered to both ends.  No allocation, no virtual call.
 template <bool kEnergy, bool kCommit, bool kCrush>
-void Simulation::bar_forces() {
+void LatticeBarForces::bar_forces() {
   const Bars& bars = net_.bars;
   const std::uint32_t* na = bars.node_a.data();
   const std::uint32_t* nb = bars.node_b.data();
@@ -314,6 +358,28 @@ void Simulation::bar_forces() {
   }
 }
 
+void LatticeBarForces::evaluate(bool energy, bool commit) {
+  if (net_.bars.crushable()) {
+    if (commit) {
+      if (energy) {
+        bar_forces<true, true, true>();
+      } else {
+        bar_forces<false, true, true>();
+      }
+    } else {
+      bar_forces<true, false, true>();
+    }
+  } else if (commit) {
+    if (energy) {
+      bar_forces<true, true, false>();
+    } else {
+      bar_forces<false, true, false>();
+    }
+  } else {
+    bar_forces<true, false, false>();
+  }
+}
+
 bool Simulation::step(bool record) {
   return advance(record, true);
 }
@@ -326,18 +392,8 @@ void Simulation::assign_node_blocks() {
   const std::size_t blocks = block_kinetic_.size(), parts = static_cast<std::size_t>(threads_);
   std::vector<std::size_t> thread_of(blocks);
   for (std::size_t blk = 0; blk < blocks; ++blk) thread_of[blk] = blk * parts / blocks;
-  if (rot_) {
-    ParticleRun& p = *prun_;
-    if (p.partition_threads != threads_) partition_bond_work(threads_);
-    std::vector<std::size_t> count(blocks * parts, 0);
-    for (std::size_t u = 0; u < parts; ++u)
-      for (std::size_t k = p.owned_begin[u]; k < p.owned_begin[u + 1]; ++k)
-        ++count[(p.owned[k] / kBlock) * parts + u];
-    for (std::size_t blk = 0; blk < blocks; ++blk) {
-      const std::size_t* c = count.data() + blk * parts;
-      thread_of[blk] = static_cast<std::size_t>(std::max_element(c, c + parts) - c);
-    }
-  }
+  const std::vector<std::size_t> asked = model_->node_block_threads(blocks, kBlock, threads_);
+  if (!asked.empty()) thread_of = asked;
   node_block_begin_.assign(parts + 1, 0);
   for (std::size_t blk = 0; blk < blocks; ++blk) ++node_block_begin_[thread_of[blk] + 1];
   for (std::size_t u = 0; u < parts; ++u) node_block_begin_[u + 1] += node_block_begin_[u];
@@ -356,73 +412,8 @@ bool Simulation::advance(bool record, bool commit) {
 
   // The bar states (ε_max, last force and length) advance only when the step is committed:
   // measure() leaves the state exactly as it was.
-  if (rot_) {
-    if (rot_->contacts) {
-      // The list holds every touching pair while no particle has moved half the skin (and no
-      // wall the rest of it) since it was built.
-      const ParticleRun& p = *prun_;
-      const double moved2 = p.moved2;  // at the current positions (track_displacement_block)
-      double wall_moved = 0.0;
-      for (std::size_t w = 0; w < rot_->walls.size(); ++w) {
-        const RigidWall& wall = rot_->walls[w];
-        const double speed =
-            std::sqrt(wall.velocity[0] * wall.velocity[0] + wall.velocity[1] * wall.velocity[1] +
-                      wall.velocity[2] * wall.velocity[2]);
-        const double travel = wall_travel(wall, t);
-        wall_moved = std::max(wall_moved, speed * std::abs(travel - p.build_wall_travel[w]));
-      }
-      const double moved = std::sqrt(moved2);
-      if (2.0 * moved >= p.skin || moved + wall_moved >= p.skin) {
-        try {
-          rebuild_neighbours();
-        } catch (const std::invalid_argument& e) {
-          // The contact grid cannot hold the particles: they have spread over more than 1e7
-          // cells along an axis, which only a state that has run away does (a wall or impactor
-          // far faster than any wave of the packing). A blow-up of the run, not a bug.
-          std::ostringstream msg;
-          msg << "blow-up at step " << state_.step << " (t = " << t << " s, dt = " << dt
-              << " s): the particles have spread too far for the contact search (" << e.what()
-              << ")";
-          blowup_ = msg.str();
-          return false;
-        }
-      } else {
-        prun_->moved_since_build = std::max(p.moved_since_build, moved);
-      }
-    }
-    if (commit) {
-      if (record) {
-        bond_forces<true, true>();
-      } else {
-        bond_forces<false, true>();
-      }
-    } else {
-      bond_forces<true, false>();
-    }
-    std::size_t offset = 0;
-    for (const auto& m : motions_) offset += m.nodes.size();
-    for (const auto& f : forces_) offset += f.nodes.size();
-    contact_forces(record || !commit, commit, offset);
-    finish_particle_stress(commit);
-  } else if (net_.bars.crushable()) {
-    if (commit) {
-      if (record) {
-        bar_forces<true, true, true>();
-      } else {
-        bar_forces<false, true, true>();
-      }
-    } else {
-      bar_forces<true, false, true>();
-    }
-  } else if (commit) {
-    if (record) {
-      bar_forces<true, true, false>();
-    } else {
-      bar_forces<false, true, false>();
-    }
-  } else {
-    bar_forces<true, false, false>();
-  }
+  if (!model_->prepare(blowup_)) return false;
+  model_->evaluate(record || !commit, commit);
 
   // Applied forces at t_n.
   std::size_t k = 0;
@@ -519,20 +510,7 @@ bool Simulation::advance(bool record, bool commit) {
   };
   for (const auto& m : motions_) add_work(m.nodes, m.component);
   for (const auto& f : forces_) add_work(f.nodes, f.component);
-  if (rot_) {
-    // Walls: ½(F_{n−1} + F_n)·(p_n − p_{n−1}), the force each exerts on the specimen, corrected
-    // for the contacts that closed or opened within the step, whose force is not linear in time
-    // over it (contact_forces).
-    for (const RigidWall& wall : rot_->walls) {
-      const double moved = wall_travel(wall, t) - wall_travel(wall, std::max(t - dt, 0.0));
-      for (int e = 0; e < 3; ++e) {
-        work +=
-            0.5 * (state_.boundary_force[k] + boundary_force_now_[k]) * moved * wall.velocity[e];
-        ++k;
-      }
-    }
-    work += prun_->wall_switch_work;
-  }
+  model_->add_boundary_work(work);
 
   // Gauge readings at t_n, before the positions move on to t_{n+1}.
   if (record) {
@@ -550,33 +528,7 @@ bool Simulation::advance(bool record, bool commit) {
         reading_.displacement[col++] = sum / static_cast<double>(p.nodes.size());
       }
     }
-    if (rot_) {
-      std::size_t kw = k - 3 * rot_->walls.size();
-      for (std::size_t w = 0; w < rot_->walls.size(); ++w) {
-        const RigidWall& wall = rot_->walls[w];
-        const double* nrm = wall.normal.data();
-        reading_.wall_force[w] = boundary_force_now_[kw] * nrm[0] +
-                                 boundary_force_now_[kw + 1] * nrm[1] +
-                                 boundary_force_now_[kw + 2] * nrm[2];
-        kw += 3;
-        const double travel = wall_travel(wall, t);
-        reading_.wall_displacement[w] =
-            travel *
-            (wall.velocity[0] * nrm[0] + wall.velocity[1] * nrm[1] + wall.velocity[2] * nrm[2]);
-      }
-      if (prun_->has_impactor) {
-        // Along the launch direction: the force the impactor exerts on the specimen (minus
-        // the particles' force on it) and how far it has travelled.
-        const ParticleRun& p = *prun_;
-        const std::size_t w = rot_->walls.size(), s = p.impactor;
-        const auto& a = p.impactor_axis;
-        reading_.wall_force[w] =
-            -(p.impactor_force[0] * a[0] + p.impactor_force[1] * a[1] + p.impactor_force[2] * a[2]);
-        reading_.wall_displacement[w] = (state_.x[s] - p.impactor_start[0]) * a[0] +
-                                        (state_.y[s] - p.impactor_start[1]) * a[1] +
-                                        (state_.z[s] - p.impactor_start[2]) * a[2];
-      }
-    }
+    model_->read_gauges(reading_);
   }
 
   // Node loop: positions, the velocity products the ledger needs, finiteness.  Fixed blocks,
@@ -597,8 +549,33 @@ bool Simulation::advance(bool record, bool commit) {
   const double* nx = vnx_.data();
   const double* ny = vny_.data();
   const double* nz = vnz_.data();
-  const bool rotating = rot_ != nullptr;
-  const bool tracking = rotating && rot_->contacts;  // the neighbour list's skin check
+  const bool rotating = rotations_ != nullptr;
+  const bool follows = model_->follows_nodes();
+  ForceModel& model = *model_;
+  // The rotations, block by block with the translations (no parallel region of their own).
+  RotationStep rotation{};
+  if (rotating) {
+    rotation = {state_.wx.data(),
+                state_.wy.data(),
+                state_.wz.data(),
+                mx_.data(),
+                my_.data(),
+                mz_.data(),
+                inv_inertia_.data(),
+                rotations_->inertia->data(),
+                wnx_.data(),
+                wny_.data(),
+                wnz_.data(),
+                state_.qw.data(),
+                state_.qx.data(),
+                state_.qy.data(),
+                state_.qz.data(),
+                dt,
+                keep,
+                inv_gain,
+                rotations_->planar,
+                commit};
+  }
 #pragma omp parallel num_threads(threads_)
   for_own_blocks([&](std::size_t blk, std::size_t lo, std::size_t hi) {
     if (velocity_in_node_loop) free_velocity(lo, hi);
@@ -619,18 +596,26 @@ bool Simulation::advance(bool record, bool commit) {
     block_kinetic_[blk] = cross;
     block_new2_[blk] = new2;
     block_bad_[blk] = bad;
-    if (rotating) advance_rotation_block(blk, lo, hi, commit);
-    if (tracking && commit) track_displacement_block(blk, lo, hi);
+    if (rotating) {
+      const std::array<double, 3> sums = advance_rotations(rotation, lo, hi);
+      block_rot_old2_[blk] = sums[0];
+      block_rot_cross_[blk] = sums[1];
+      block_rot_new2_[blk] = sums[2];
+    }
+    if (follows) model.node_block_moved(blk, lo, hi, commit);
   });
-  if (rotating) sum_rotation_blocks();
-  if (rotating && commit) prun_->frames_current = true;
-  if (tracking && commit) {
-    // A maximum: the same whatever the order of the blocks.
-    double moved2 = 0.0;
-    for (std::size_t blk = 0; blk < blocks; ++blk)
-      moved2 = std::max(moved2, prun_->block_moved2[blk]);
-    prun_->moved2 = moved2;
+  if (rotating) {
+    double rot_old2 = 0.0, rot_cross = 0.0, rot_new2 = 0.0;
+    for (std::size_t blk = 0; blk < blocks; ++blk) {
+      rot_old2 += block_rot_old2_[blk];
+      rot_cross += block_rot_cross_[blk];
+      rot_new2 += block_rot_new2_[blk];
+    }
+    rot_old2_ = rot_old2;
+    rot_cross_ = rot_cross;
+    rot_new2_ = rot_new2;
   }
+  if (follows) model.nodes_moved(commit);
   double old2 = 0.0, cross = 0.0, new2 = 0.0;
   bool bad = false;
   for (std::size_t blk = 0; blk < blocks; ++blk) {
@@ -639,15 +624,14 @@ bool Simulation::advance(bool record, bool commit) {
     new2 += block_new2_[blk];
     bad = bad || block_bad_[blk] != 0;
   }
-  if (rot_ && !std::isfinite(prun_->rot_new2)) bad = true;
+  if (rotating && !std::isfinite(rot_new2_)) bad = true;
   if (bad) {
     std::size_t first = 0;
     while (first < n && std::isfinite(vnx_[first] + vny_[first] + vnz_[first])) ++first;
     if (first == n) first = 0;  // a non-finite spin: named by the node loop below
-    if (rot_) {
+    if (rotating) {
       for (std::size_t i = 0; i < n; ++i) {
-        if (!std::isfinite(prun_->wnx[i] + prun_->wny[i] + prun_->wnz[i] + vnx_[i] + vny_[i] +
-                           vnz_[i])) {
+        if (!std::isfinite(wnx_[i] + wny_[i] + wnz_[i] + vnx_[i] + vny_[i] + vnz_[i])) {
           first = i;
           break;
         }
@@ -670,12 +654,11 @@ bool Simulation::advance(bool record, bool commit) {
   // v_{n−1/2}·M·v_n from this one.
   integ.damping += booked * 0.5 * c * dt * (integ.damping_power + 0.5 * (old2 + cross));
   integ.damping_power = 0.5 * (cross + new2);  // v_{n+1/2}·M·v_n, for the next step
-  if (rot_) {
-    const ParticleRun& p = *prun_;
+  if (rotating) {
     integ.rotational_damping +=
-        booked * 0.5 * c * dt * (integ.rotational_damping_power + 0.5 * (p.rot_old2 + p.rot_cross));
-    integ.rotational_damping_power = 0.5 * (p.rot_cross + p.rot_new2);
-    integ.friction += p.friction_step;
+        booked * 0.5 * c * dt * (integ.rotational_damping_power + 0.5 * (rot_old2_ + rot_cross_));
+    integ.rotational_damping_power = 0.5 * (rot_cross_ + rot_new2_);
+    integ.friction += model.dissipated_in_step();
   }
   integ.max_external_work = std::max(integ.max_external_work, std::abs(integ.external_work));
 
@@ -683,31 +666,17 @@ bool Simulation::advance(bool record, bool commit) {
     ledger_.time = t;
     ledger_.external_work = integ.external_work;
     ledger_.kinetic = 0.5 * cross;
-    double stored = 0.0, bar_work = 0.0;
-    for (std::size_t s = 0; s < slab_stored_.size(); ++s) {
-      stored += slab_stored_[s];
-      bar_work += slab_work_now_[s];
-    }
-    ledger_.elastic = stored;
-    // Fracture dissipation: work done on the bars minus what they store.  The law's
-    // own dissipated_energy(ε_max) is the same to O(Δt²) and is kept per bar for post-processing.
-    ledger_.fracture = bar_work - stored;
-    double law_dissipation = 0.0;
-    for (double d : slab_dissipated_) law_dissipation += d;
-    ledger_.fracture_law = law_dissipation - initial_law_dissipation_;
+    // Elastic energy and fracture dissipation (work done on the bars minus what they store; the
+    // law's own dissipated_energy(ε_max) is the same to O(Δt²) and is reported beside it), and
+    // the model's own terms.
+    model.add_energies(ledger_);
+    ledger_.fracture_law -= initial_law_dissipation_;
     ledger_.damping = integ.damping;
     ledger_.max_external_work = integ.max_external_work;
-    if (rot_) {
-      const ParticleRun& p = *prun_;
-      ledger_.rotational_kinetic = 0.5 * p.rot_cross;
-      ledger_.elastic_shear = p.shear;
-      ledger_.elastic_bending = p.bending;
-      ledger_.elastic_twist = p.twist;
-      ledger_.contact_elastic = p.contact_energy;
+    if (rotating) {
+      ledger_.rotational_kinetic = 0.5 * rot_cross_;
       ledger_.rotational_damping = integ.rotational_damping;
       ledger_.friction = integ.friction;
-      ledger_.fracture_modes = p.modes;
-      ledger_.fracture += p.modes;
     }
   }
   if (!commit) return true;
@@ -717,10 +686,10 @@ bool Simulation::advance(bool record, bool commit) {
   state_.vx.swap(vnx_);
   state_.vy.swap(vny_);
   state_.vz.swap(vnz_);
-  if (rot_) {
-    state_.wx.swap(prun_->wnx);
-    state_.wy.swap(prun_->wny);
-    state_.wz.swap(prun_->wnz);
+  if (rotating) {
+    state_.wx.swap(wnx_);
+    state_.wy.swap(wny_);
+    state_.wz.swap(wnz_);
   }
   ++state_.step;
   state_.time = static_cast<double>(state_.step) * dt;

@@ -10,8 +10,9 @@
 // Prescribed components get the velocity their motion asks for; the reaction is the force that
 // produces it: R = m·(1 + D_f·Δt/2)·(v_prescribed − v_free)/Δt.
 //
-// Bonded particles add rotations, bond modes, contacts and walls (particle_dynamics.hpp): a
-// RotationalModel passed to the constructor; nullptr (the lattice) leaves every loop as it was.
+// The forces come from a force model (force_model.hpp), chosen once: the lattice bars (the
+// default), or bonded particles (particles/bonded_particle_forces.hpp), which add rotations:
+// the integrator then advances ω and q the same way (rotation_step.hpp).
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -21,7 +22,7 @@
 #include "../network/network.hpp"
 #include "boundary.hpp"
 #include "energy_ledger.hpp"
-#include "particle_dynamics.hpp"
+#include "force_model.hpp"
 #include "state.hpp"
 
 namespace ldem {
@@ -36,27 +37,15 @@ struct SolverSettings {
   int tracking_interval = 10;  // unused since break times are stamped in the bar loop
 };
 
-// Reactions and gauge readings at one instant.
-struct Reading {
-  double time = 0.0;
-  std::vector<double> reaction;      // per prescribed motion: Σ R over its nodes [N]
-  std::vector<double> displacement;  // per prescribed motion its component's mean u, then
-                                     // per probe the mean ux, uy, uz [m]
-  // Particles: per wall the normal force it exerts on the specimen, F·n [N], and its
-  // displacement along its normal, Δp·n [m] (both positive for a platen pushing in).
-  std::vector<double> wall_force, wall_displacement;
-};
-
-struct ParticleRun;  // the particle scratch and neighbour list (particle_dynamics.cpp)
-
 class Simulation {
  public:
   // Throws std::invalid_argument (message names the problem) for a time step above the critical
   // one, or an empty node set.
-  // `rotational` (kept by pointer, must outlive the Simulation): the particle part, or nullptr.
+  // `model`: the force model (bound to this Simulation's state here), or nullptr for the
+  // lattice bars.
   Simulation(const Network& net, SolverSettings settings, std::vector<PrescribedMotion> motions,
              std::vector<AppliedForce> forces, std::vector<Probe> probes, int threads,
-             const RotationalModel* rotational = nullptr);
+             std::unique_ptr<ForceModel> model = nullptr);
   ~Simulation();
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
@@ -82,25 +71,20 @@ class Simulation {
   std::size_t scan_broken_bars();
 
   [[nodiscard]] const Network& network() const { return net_; }
-  [[nodiscard]] const RotationalModel* rotational() const { return rot_; }
-  // Particles: contacts in the neighbour list / touching at the last force evaluation, and how
-  // often the list was built.
-  [[nodiscard]] std::size_t contact_candidates() const;
-  [[nodiscard]] std::size_t active_contacts() const;
-  [[nodiscard]] std::size_t neighbour_list_builds() const;
-  // Particles: the virial stress of every particle (particle_stress.hpp), 6 per particle in the
-  // order xx, yy, zz, yz, zx, xy [Pa], at the t_n of the last force evaluation that computed it:
-  // every evaluation when the stress criterion is on, else after request_particle_stress(true)
-  // (e.g. measure() for an output).  Empty for the lattice.
-  void request_particle_stress(bool on);
-  [[nodiscard]] const std::vector<double>& particle_stress() const;
-  // Bonds broken by the stress criterion so far.
-  [[nodiscard]] std::size_t stress_broken_bonds() const;
+  // The force model (particles/bonded_particle_forces.hpp: bonded_particles(sim) for the
+  // particles' own queries).
+  [[nodiscard]] const ForceModel& force_model() const { return *model_; }
+  [[nodiscard]] ForceModel& force_model() { return *model_; }
   [[nodiscard]] const State& state() const { return state_; }
   // Nodal force F_applied − F_int of the last force evaluation (axis 0, 1, 2), allocated once:
   // for the Python module's views.
   [[nodiscard]] const std::vector<double>& nodal_force(int axis) const {
     return axis == 0 ? fx_ : (axis == 1 ? fy_ : fz_);
+  }
+  // Nodal moments of the last force evaluation (axis 0, 1, 2) of a model with rotations (else
+  // empty).
+  [[nodiscard]] const std::vector<double>& nodal_moment(int axis) const {
+    return axis == 0 ? mx_ : (axis == 1 ? my_ : mz_);
   }
   // For restart: replace the state (sizes are checked).
   void load_state(State s);
@@ -118,30 +102,8 @@ class Simulation {
 
  private:
   bool advance(bool record, bool commit);
-  template <bool kEnergy, bool kCommit, bool kCrush>
-  void bar_forces();  // F = F_applied − F_int(x_n) into f_; energies per slab when kEnergy
-  // Particles (particle_dynamics.cpp): bonds (normal bar + beam modes) into f_ and the moments,
-  // in the slab colouring; contacts and walls after, serially in key order.
-  void setup_particles();
-  void setup_impactor();
-  template <bool kEnergy, bool kCommit>
-  void bond_forces();
-  void contact_forces(bool energy, bool commit, std::size_t wall_offset);
-  void rebuild_neighbours();
-  void partition_bond_work(int threads);
-  // Spins and orientations of nodes [lo, hi), block blk of the node loop, and their ledger
-  // products; sum_rotation_blocks adds the blocks' products in block order.
-  void advance_rotation_block(std::size_t blk, std::size_t lo, std::size_t hi, bool commit);
-  void sum_rotation_blocks();
-  // The largest squared displacement from the list build of nodes [lo, hi) (block blk), after
-  // the node loop moved them; ParticleRun::moved2 is the largest of the blocks'.
-  void track_displacement_block(std::size_t blk, std::size_t lo, std::size_t hi);
-  // Virial stress and the stress criterion (particle_stress.cpp).
-  void setup_particle_stress();
-  void finish_particle_stress(bool commit);
   const Network& net_;
-  const RotationalModel* rot_ = nullptr;
-  std::unique_ptr<ParticleRun> prun_;
+  std::unique_ptr<ForceModel> model_;
   SolverSettings settings_;
   std::vector<PrescribedMotion> motions_;
   std::vector<AppliedForce> forces_;
@@ -150,17 +112,23 @@ class Simulation {
   double dt_ = 0.0, dt_crit_ = 0.0;
   State state_;
   std::vector<double> inv_mass_;
-  // Scratch, allocated once: nodal force, next velocity, per-block and per-slab partial sums,
-  // boundary forces at t_n.
+  // Scratch, allocated once: nodal force, next velocity, per-block partial sums, boundary forces
+  // at t_n.
   std::vector<double> fx_, fy_, fz_, vnx_, vny_, vnz_;
-  std::vector<double> slab_stored_, slab_dissipated_, slab_work_now_, block_kinetic_, block_old2_,
-      block_new2_;
+  std::vector<double> block_kinetic_, block_old2_, block_new2_;
   std::vector<int> block_bad_;
+  // Rotations (a force model with rotations): ω_{n+1/2}, the moments at t_n, 1/I, and the
+  // ledger's products per block of the node loop and summed in block order
+  // (Σ I|ω−|², Σ I ω−·ω+, Σ I|ω+|²).
+  const RotationalInertia* rotations_ = nullptr;
+  std::vector<double> wnx_, wny_, wnz_, mx_, my_, mz_, inv_inertia_;
+  std::vector<double> block_rot_old2_, block_rot_cross_, block_rot_new2_;
+  double rot_old2_ = 0.0, rot_cross_ = 0.0, rot_new2_ = 0.0;
   // Which thread moves which block of nodes (node_blocks_[node_block_begin_[t] …
-  // node_block_begin_[t+1]) for thread t, of threads_): contiguous halves for a lattice; for
-  // particles, the thread owning most of the block's particles in the bond loop
-  // (ParticleRun::owned), so a particle's data stays in one core's cache from one loop to the
-  // next.  No result depends on it: each block's sums are its own.
+  // node_block_begin_[t+1]) for thread t, of threads_): contiguous halves, unless the force
+  // model asks otherwise (ForceModel::node_block_threads: particles keep a particle's blocks on
+  // the core that uses them in the bond loop).  No result depends on it: each block's sums are
+  // its own.
   std::vector<std::size_t> node_blocks_, node_block_begin_;
   void assign_node_blocks();
   std::vector<double> boundary_force_now_;

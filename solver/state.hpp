@@ -35,7 +35,7 @@ struct State {
   // Running integrals of the energy ledger.
   EnergyIntegrals integrals;
 
-  // --- Particles only (empty for the lattice; solver/particle_dynamics.hpp) -----------------
+  // --- Particles only (empty for the lattice; particles/bonded_particle_forces.hpp) -----------------
   // Angular velocities ω_{n−1/2} [rad/s] (world frame) and orientations q_n (unit quaternion
   // w, x, y, z relative to the reference orientation) of each particle.
   std::vector<double> wx, wy, wz;

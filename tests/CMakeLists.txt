@@ -13,7 +13,8 @@ foreach(area constitutive network lattice solver fracture io app particles)
   if(sources)
     add_executable(test_${area} ${sources} $<TARGET_OBJECTS:ldem_catch_main>)
     target_link_libraries(test_${area} PRIVATE ldem_driver ldem_cholmod Catch2::Catch2 fmt::fmt
-                          ldem_warnings)
+                          OpenMP::OpenMP_CXX ldem_warnings)
+    target_include_directories(test_${area} PRIVATE ${PROJECT_SOURCE_DIR})
     target_include_directories(test_${area} SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
     target_link_libraries(test_${area} PRIVATE ${HDF5_C_LIBRARIES})
     target_compile_definitions(test_${area} PRIVATE LDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -4,6 +4,7 @@ its own folder and of the layers its folder depends on, never of a layer above i
 
     /usr/bin/python3 tests/layering/check_layering.py [ROOT]
     /usr/bin/python3 tests/layering/check_layering.py --self-test
+    /usr/bin/python3 tests/layering/check_layering.py --debt FILE=HEADER [ROOT]   (one more known debt)
 
 
 Every `#include "..."` of every C++ file under a layer folder is resolved as the compiler resolves it (next to
@@ -24,8 +25,8 @@ DEPENDS = {
     "network": ["constitutive"],          # a bar's state is the bar law's (network.hpp)
     "fracture": [],                       # a plain description of nodes and bars (fracture_input.hpp)
     "lattice": ["network", "constitutive"],
-    "particles": ["network", "constitutive"],
     "solver": ["network", "constitutive"],
+    "particles": ["solver", "network", "constitutive"],  # the bonded-particle force model (solver/force_model.hpp)
     "io": ["fracture", "lattice", "particles", "solver"],
     "driver": ["io"],
     "app": ["driver"],
@@ -35,15 +36,6 @@ DEPENDS = {
 
 # Violations that exist today, each a debt to pay (this list must become empty): (including file, included file).
 KNOWN_DEBTS = {
-    # The particle front end and the solver include each other. The particle model and the impactor hold the
-    # particle step's state types (ParticleDynamics, bond and contact arrays), which live in the solver: they
-    # belong to the particle front end (or to a layer below both) so that the solver sees only what it integrates.
-    ("particles/particle_model.hpp", "solver/particle_dynamics.hpp"),
-    ("particles/impactor.hpp", "solver/particle_dynamics.hpp"),
-    # ... and the particle step uses the front end's contact grid and rotation algebra: these are not
-    # front-end code (the solver needs them for every step), so they belong in the solver or below it.
-    ("solver/particle_dynamics.cpp", "particles/cell_grid.hpp"),
-    ("solver/particle_dynamics.cpp", "particles/rotation.hpp"),
     # The bar-update benchmark builds its block with the tests' model helpers (tests/test_models.hpp): a
     # helper both use belongs to a layer below both (e.g. lattice/ or driver/), not to the tests.
     ("bench/bar_update_bench.cpp", "tests/test_models.hpp"),
@@ -105,8 +97,8 @@ def check(root):
 
 
 def self_test():
-    """The check on a small tree made here: a clean tree passes; a new upward include, an include of no file and
-    a known debt that is gone each fail it."""
+    """The check on a small tree made here: a clean tree passes; a new upward include and an include of no file
+    each fail it; an upward include declared a known debt passes, and a declared debt that does not occur fails."""
     import shutil
     import subprocess
     import tempfile
@@ -119,22 +111,22 @@ def self_test():
                 f.write(text)
         return d
 
-    debts = {}
-    for rel, target in sorted(KNOWN_DEBTS):
-        debts[rel] = debts.get(rel, "") + f'#include "{os.path.relpath(target, os.path.dirname(rel))}"\n'
-    targets = {target: "" for _, target in KNOWN_DEBTS}
-    clean = {**targets, **debts, "network/network.hpp": '#include "../constitutive/rocha_bilinear.hpp"\n',
-             "constitutive/rocha_bilinear.hpp": "", "app/main.cpp": '#include "default_case.hpp"\n'}
-    cases = [("clean", clean, 0),
-             ("upward", {**clean, "network/node_set.hpp": '#include "solver/simulation.hpp"\n',
-                         "solver/simulation.hpp": ""}, 1),
-             ("unresolved", {**clean, "lattice/cubic_lattice.cpp": '#include "no_such_header.hpp"\n'}, 1),
-             ("paid", {**clean, next(iter(sorted(debts))): ""}, 1)]
+    clean = {"network/network.hpp": '#include "../constitutive/rocha_bilinear.hpp"\n',
+             "constitutive/rocha_bilinear.hpp": "", "app/main.cpp": '#include "default_case.hpp"\n',
+             "solver/simulation.hpp": ""}
+    upward = {**clean, "network/node_set.hpp": '#include "../solver/simulation.hpp"\n'}
+    debt = ["--debt", "network/node_set.hpp=solver/simulation.hpp"]
+    cases = [("clean", clean, [], 0),
+             ("upward", upward, [], 1),
+             ("unresolved", {**clean, "lattice/cubic_lattice.cpp": '#include "no_such_header.hpp"\n'}, [], 1),
+             ("known debt", upward, debt, 0),
+             ("paid", clean, debt, 1)]
     bad = []
-    for name, files, want in cases:
+    for name, files, extra, want in cases:
         d = tree(files)
         try:
-            rc = subprocess.run([sys.executable, os.path.abspath(__file__), d], capture_output=True).returncode
+            rc = subprocess.run([sys.executable, os.path.abspath(__file__), *extra, d],
+                                capture_output=True).returncode
         finally:
             shutil.rmtree(d, ignore_errors=True)
         print(f"self-test {name}: exit {rc} (want {want})")
@@ -146,12 +138,16 @@ def self_test():
 def main():
     if sys.argv[1:] == ["--self-test"]:
         return self_test()
-    root = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..", ".."))
+    args, known = sys.argv[1:], set(KNOWN_DEBTS)
+    while args[:1] == ["--debt"] and len(args) > 1:  # an extra known debt, "file=target" (the self-test's)
+        known.add(tuple(args[1].split("=", 1)))
+        args = args[2:]
+    root = os.path.abspath(args[0] if args else os.path.join(os.path.dirname(__file__), "..", ".."))
     violations, unresolved = check(root)
     new, seen_debts = [], set()
     for rel, number, text, target in violations:
         key = (rel.replace(os.sep, "/"), target)
-        debt = key in KNOWN_DEBTS
+        debt = key in known
         if debt:
             seen_debts.add(key)
         else:
@@ -162,7 +158,7 @@ def main():
               f"{', '.join(sorted(reachable(layer) - {layer})) or 'nothing of ldem'})")
     for rel, number, text, _ in unresolved:
         print(f"UNRESOLVED: {rel}:{number}: #include \"{text}\" is no file of the repository")
-    paid = sorted(KNOWN_DEBTS - seen_debts)
+    paid = sorted(known - seen_debts)
     for rel, target in paid:
         print(f"PAID DEBT : {rel} no longer includes {target}: remove it from KNOWN_DEBTS")
     print(f"layering: {len(violations)} violation(s), {len(seen_debts)} of them known debts; "

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "particles/rotation.hpp"
+#include "solver/rotation.hpp"
 
 using namespace ldem;
 using V3 = std::array<double, 3>;

@@ -1,5 +1,5 @@
-// Orientation update by the exact exponential map (particles/rotation.hpp).
-#include "particles/rotation.hpp"
+// Orientation update by the exact exponential map (solver/rotation.hpp).
+#include "solver/rotation.hpp"
 
 #include <catch2/catch.hpp>
 #include <cmath>

@@ -1,4 +1,4 @@
-// The sphere impactor (solver/particle_dynamics.hpp SphereImpactor, particles/impactor.hpp):
+// The sphere impactor (particles/bonded_particle_forces.hpp SphereImpactor, particles/impactor.hpp):
 // a Hertz impact on one free particle against the closed form (peak force, contact duration),
 // and the ledger and momentum of an impact on a bonded cluster that does not break.
 #include <catch2/catch.hpp>
@@ -58,7 +58,7 @@ TEST_CASE("a sphere impactor on one free particle follows Hertz's closed form",
   p.dimension = 3;
   p.add(0.0, 0.0, 0.0, r);
   ParticleModel pm = build_particle_model(p, strong_rock());
-  RotationalModel rot = rotational_model(pm, hertz_contact(0.0));
+  BondedParticleSpec rot = bonded_particle_spec(pm, hertz_contact(0.0));
   rot.contact_young_modulus = 60e9;
   rot.contact_poisson_ratio = 0.25;
   ImpactorSpec is;
@@ -82,7 +82,8 @@ TEST_CASE("a sphere impactor on one free particle follows Hertz's closed form",
 
   SolverSettings settings;
   settings.time_step = t_c / 1000.0;
-  Simulation sim(pm.network, settings, {}, {}, {}, 1, &rot);
+  Simulation sim(pm.network, settings, {}, {}, {}, 1,
+                 std::make_unique<BondedParticleForces>(pm.network, rot));
   REQUIRE(settings.time_step <= sim.critical_time_step());
   const int steps = static_cast<int>((1e-6 / v0 + 1.5 * t_c) / sim.dt());
   double peak = 0.0, first = -1.0, last = -1.0, worst = 0.0;
@@ -124,7 +125,7 @@ TEST_CASE("an impactor on a bonded cluster keeps the ledger and the momentum",
   spec.seed = 5;
   ParticleModel pm = build_particle_model(generate_packing(region, spec), strong_rock());
   REQUIRE(pm.network.bars.size() > 20);
-  RotationalModel rot = rotational_model(pm, hertz_contact(1e5));
+  BondedParticleSpec rot = bonded_particle_spec(pm, hertz_contact(1e5));
   rot.contact_young_modulus = 60e9;
   rot.contact_poisson_ratio = 0.25;
   double top = 0.0;
@@ -139,7 +140,8 @@ TEST_CASE("an impactor on a bonded cluster keeps the ledger and the momentum",
   is.velocity = {0.0, 0.0, -3.0};
   add_sphere_impactor(pm, rot, is);
   SolverSettings settings;
-  Simulation sim(pm.network, settings, {}, {}, {}, 1, &rot);
+  Simulation sim(pm.network, settings, {}, {}, {}, 1,
+                 std::make_unique<BondedParticleForces>(pm.network, rot));
   const double launch = 0.5 * pm.network.nodes.mass.back() * 9.0;
   double worst = 0.0, peak = 0.0;
   const int steps = 6000;

@@ -182,7 +182,7 @@ TEST_CASE("a platen closing on a particle at rest books the energy the contact s
     law.normal_stiffness = 1e6;  // linear: k_n [N/m]
     law.tangential_stiffness = 1e6;
     law.friction_coefficient = 0.3;
-    RotationalModel rot = rotational_model(pm, law);
+    BondedParticleSpec rot = bonded_particle_spec(pm, law);
     // Hertz against a rigid wall: K = (4/3)·E/(1 − ν²)·√r = 9.5e5 N/m^{3/2} for E = 2.25e7 Pa.
     rot.contact_young_modulus = 2.25e7;
     rot.contact_poisson_ratio = 0.0;
@@ -197,7 +197,8 @@ TEST_CASE("a platen closing on a particle at rest books the energy the contact s
     wall.velocity = {0.0, -u, 0.0};
     wall.point = {0.0, r + (first_contact - 0.25) * a, 0.0};
     rot.walls.push_back(wall);
-    Simulation sim(pm.network, settings, {}, {}, {}, 1, &rot);
+    Simulation sim(pm.network, settings, {}, {}, {}, 1,
+                   std::make_unique<BondedParticleForces>(pm.network, rot));
     double worst_in_contact = 0.0;
     for (int n = 0; n <= first_contact + 50; ++n) {
       REQUIRE(sim.step(true));

@@ -1,8 +1,8 @@
-// Rotations, bond modes and contacts in the one integrator (solver/particle_dynamics.hpp): an
+// Rotations, bond modes and contacts in the one integrator (particles/bonded_particle_forces.hpp): an
 // isolated bonded cluster conserves momentum, angular momentum and energy; a rigid rotation
 // loads nothing; 1 and 2 threads agree to the bit; two-particle impacts through the solver
 // conserve energy (elastic) or lose what Coulomb sliding predicts (frictional).
-#include "solver/particle_dynamics.hpp"
+#include "particles/bonded_particle_forces.hpp"
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -15,7 +15,7 @@
 #include "io/checkpoint.hpp"
 #include "particles/packing.hpp"
 #include "particles/particle_model.hpp"
-#include "particles/rotation.hpp"
+#include "solver/rotation.hpp"
 #include "solver/simulation.hpp"
 
 using namespace ldem;
@@ -52,7 +52,7 @@ struct Uniform {
 // so that x × v matters in the angular momentum.
 struct Cluster {
   ParticleModel model;
-  RotationalModel rot;
+  BondedParticleSpec rot;
 };
 Cluster bonded_cluster() {
   const Region region = box_region({10e-3, 20e-3, 30e-3}, {15e-3, 25e-3, 35e-3});
@@ -62,7 +62,7 @@ Cluster bonded_cluster() {
   spec.seed = 7;
   Cluster c{build_particle_model(generate_packing(region, spec), rock()), {}};
   // Contact stiffness of the order of a bond's normal stiffness E·A_b/L.
-  c.rot = rotational_model(c.model, linear_contact(1e7, 0.3));
+  c.rot = bonded_particle_spec(c.model, linear_contact(1e7, 0.3));
   return c;
 }
 
@@ -87,11 +87,11 @@ struct Momenta {
 };
 // From the state after a step: x_{n+1}, v_{n+1/2}, ω_{n+1/2}.  x_{n+1} × v_{n+1/2} =
 // x_n × v_{n+1/2}, and L_n = Σ m x_n × v_{n+1/2} + I ω_{n+1/2} is what the scheme conserves
-// exactly when Σ (x × F + M) = 0 (particle_dynamics.hpp).
+// exactly when Σ (x × F + M) = 0 (particles/bonded_particle_forces.hpp).
 Momenta momenta(const Simulation& sim) {
   const State& s = sim.state();
   const auto& m = sim.network().nodes.mass;
-  const auto& inertia = sim.rotational()->inertia;
+  const auto& inertia = bonded_particles(sim)->spec().inertia;
   Momenta out;
   for (std::size_t i = 0; i < m.size(); ++i) {
     const std::array<double, 3> x{s.x[i], s.y[i], s.z[i]}, v{s.vx[i], s.vy[i], s.vz[i]};
@@ -127,7 +127,8 @@ TEST_CASE("an isolated bonded cluster conserves momentum, angular momentum and e
   const Cluster c = bonded_cluster();
   REQUIRE(c.model.network.bars.size() > 50);
   SolverSettings settings;  // undamped, 0.9 × the bound of the critical step
-  Simulation sim(c.model.network, settings, {}, {}, {}, 1, &c.rot);
+  Simulation sim(c.model.network, settings, {}, {}, {}, 1,
+                 std::make_unique<BondedParticleForces>(c.model.network, c.rot));
   shake(sim, 11);
   REQUIRE(sim.step(true));
   const Momenta m0 = momenta(sim);
@@ -173,7 +174,8 @@ TEST_CASE("an isolated bonded cluster conserves momentum, angular momentum and e
 TEST_CASE("a rigid rotation of a bonded cluster loads nothing", "[solver][particles]") {
   const Cluster c = bonded_cluster();
   SolverSettings settings;
-  Simulation sim(c.model.network, settings, {}, {}, {}, 1, &c.rot);
+  Simulation sim(c.model.network, settings, {}, {}, {}, 1,
+                 std::make_unique<BondedParticleForces>(c.model.network, c.rot));
   // Rotate every centre about the cluster's centre by 0.7 rad about (1, 2, 3)/√14 and give every
   // particle that rotation as its orientation: the same bonds, seen from a turned frame.
   State s = sim.state();
@@ -230,7 +232,8 @@ TEST_CASE("particle runs are bit-identical with 1, 2 and 3 threads",
   std::vector<State> states;
   std::vector<double> balances;
   for (int threads : {1, 2, 3}) {
-    Simulation sim(c.model.network, settings, {}, {}, {}, threads, &c.rot);
+    Simulation sim(c.model.network, settings, {}, {}, {}, threads,
+                   std::make_unique<BondedParticleForces>(c.model.network, c.rot));
     shake(sim, 5);
     for (int s = 0; s < 300; ++s) REQUIRE(sim.step(s % 10 == 0));
     sim.measure();
@@ -268,12 +271,13 @@ Impact impact(double mu, double vn, double vt, bool threads2 = false) {
   ParticleMaterial mat = rock();
   const ParticleModel pm = build_particle_model(p, mat);
   REQUIRE(pm.network.bars.size() == 0);
-  const RotationalModel rot = rotational_model(pm, linear_contact(1e6, mu));
+  const BondedParticleSpec rot = bonded_particle_spec(pm, linear_contact(1e6, mu));
   const double m = pm.network.nodes.mass[0];
   const double contact_time = std::numbers::pi * std::sqrt(0.5 * m / 1e6);
   SolverSettings settings;
   settings.time_step = contact_time / 400.0;
-  Simulation sim(pm.network, settings, {}, {}, {}, threads2 ? 2 : 1, &rot);
+  Simulation sim(pm.network, settings, {}, {}, {}, threads2 ? 2 : 1,
+                 std::make_unique<BondedParticleForces>(pm.network, rot));
   State s = sim.state();
   s.vx[1] = -vn;
   s.vy[1] = vt;
@@ -292,7 +296,7 @@ Impact impact(double mu, double vn, double vt, bool threads2 = false) {
   }
   sim.measure();
   const EnergyLedger& e = sim.last_ledger();
-  CHECK(sim.active_contacts() == 0);  // separated
+  CHECK(bonded_particles(sim)->active_contacts() == 0);  // separated
   out.energy_ratio = (e.kinetic + e.rotational_kinetic) / t0;
   out.friction = e.friction / t0;
   out.spin = sim.state().wz[1];
@@ -350,7 +354,8 @@ TEST_CASE("a particle run restarted from a checkpoint file continues bit-identic
   SolverSettings settings;
   settings.damping = 50.0;
   const auto run = [&](int first, int second, bool restart) {
-    Simulation sim(c.model.network, settings, {}, {}, {}, 1, &c.rot);
+    Simulation sim(c.model.network, settings, {}, {}, {}, 1,
+                   std::make_unique<BondedParticleForces>(c.model.network, c.rot));
     shake(sim, 3);
     State s = sim.state();
     // Squeeze the cluster towards its centre at up to 10 m/s: bonds break, contacts close.
@@ -366,7 +371,8 @@ TEST_CASE("a particle run restarted from a checkpoint file continues bit-identic
       Checkpoint cp;
       cp.state = sim.state();
       write_checkpoint(dir, cp);
-      Simulation again(c.model.network, settings, {}, {}, {}, 1, &c.rot);
+      Simulation again(c.model.network, settings, {}, {}, {}, 1,
+                       std::make_unique<BondedParticleForces>(c.model.network, c.rot));
       again.load_state(read_checkpoint(dir).state);
       for (int k = first; k < first + second; ++k) REQUIRE(again.step(k % 7 == 0));
       again.measure();

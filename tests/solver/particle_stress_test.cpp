@@ -1,9 +1,9 @@
 // The virial stress of each particle and the stress criterion of the GranOO refractory study
-// (solver/particle_stress.hpp): principal values; a stretched bonded rectangle at rest, whose
+// (particles/particle_stress.hpp): principal values; a stretched bonded rectangle at rest, whose
 // particle stresses average to the applied stress; a rigid rotation, which gives none; the
 // criterion breaks exactly the bonds of the particles past a limit, keeps the energy balance
 // through failure and is bit-identical for 1 and 2 threads; bad case keys are named.
-#include "solver/particle_stress.hpp"
+#include "particles/particle_stress.hpp"
 
 #include <algorithm>
 #include <catch2/catch.hpp>
@@ -61,10 +61,10 @@ struct Stressed {
 
 // Σ V_i σ_i, Σ V_i, and the first moment Σ x_i ⊗ R_i of the grip reactions, at the current state.
 Stressed measure_stress(Simulation& sim, const Model& model) {
-  sim.request_particle_stress(true);
+  bonded_particles(sim)->request_particle_stress(true);
   sim.measure();
-  const std::vector<double>& s = sim.particle_stress();
-  const RotationalModel& rm = model.rotational;
+  const std::vector<double>& s = bonded_particles(sim)->particle_stress();
+  const BondedParticleSpec& rm = model.rotational;
   const State& st = sim.state();
   Stressed out;
   for (std::size_t i = 0; i < rm.radius.size(); ++i) {
@@ -207,7 +207,7 @@ TEST_CASE("the stress criterion breaks exactly the bonds of particles past a lim
   while (sim->state().time < spec.solver.end_time) REQUIRE(sim->step(false));
   REQUIRE(sim->broken_bar_count() == 0);
   sim->measure();
-  const std::vector<double> stress = sim->particle_stress();
+  const std::vector<double> stress = bonded_particles(*sim)->particle_stress();
   const std::size_t n = model.rotational.radius.size();
   std::vector<double> s1(n);
   for (std::size_t i = 0; i < n; ++i) s1[i] = principal_stresses(stress.data() + 6 * i)[0];
@@ -229,7 +229,7 @@ TEST_CASE("the stress criterion breaks exactly the bonds of particles past a lim
   std::printf("criterion at the median σ1 = %.4g Pa: %zu of %zu bonds broken in one step\n", limit,
               sim2->broken_bar_count(), net.bars.size());
   CHECK(expected > 0);
-  CHECK(sim2->stress_broken_bonds() == expected);
+  CHECK(bonded_particles(*sim2)->stress_broken_bonds() == expected);
 }
 
 TEST_CASE(

@@ -1,7 +1,6 @@
-// The particle part of the Simulation (see particle_dynamics.hpp): bond modes, contacts, walls,
-// rotations.  Member functions of Simulation, kept apart so the lattice path in simulation.cpp
-// reads as before.
-#include "particle_dynamics.hpp"
+// The bonded-particle force model (bonded_particle_forces.hpp): bond modes, contacts, walls,
+// the impactor; the integrator (solver/simulation.cpp) moves the particles and their rotations.
+#include "bonded_particle_forces.hpp"
 
 #include <omp.h>
 
@@ -10,14 +9,16 @@
 #include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
 #include "../constitutive/parallel_bond.hpp"
-#include "../particles/cell_grid.hpp"
-#include "../particles/rotation.hpp"
+#include "../solver/lanes.hpp"
+#include "../solver/rotation.hpp"
+#include "../solver/simulation.hpp"
+#include "cell_grid.hpp"
 #include "particle_run.hpp"
-#include "simulation.hpp"
 
 namespace ldem {
 namespace {
@@ -41,45 +42,6 @@ double norm_frob2(double a, double b, double c, double d) {
 std::uint64_t pair_key(std::uint32_t i, std::uint32_t j) {
   return (static_cast<std::uint64_t>(i) << 32) | j;
 }
-
-// The bond loop's lane vectors: 2 bonds at once (SSE2), 4 (AVX) or 8 (AVX-512F), chosen at run
-// time below.  Element-wise arithmetic on them is the scalar arithmetic per lane.
-using Lanes2 = double __attribute__((vector_size(16)));
-using Lanes4 = double __attribute__((vector_size(32)));
-using Lanes8 = double __attribute__((vector_size(64)));
-template <class L>
-struct LaneTraits;
-template <>
-struct LaneTraits<Lanes2> {
-  static constexpr int count = 2;
-};
-template <>
-struct LaneTraits<Lanes4> {
-  static constexpr int count = 4;
-};
-template <>
-struct LaneTraits<Lanes8> {
-  static constexpr int count = 8;
-};
-// The lanes {f(0), f(1), …}.
-template <class L, class F>
-[[gnu::always_inline]] inline L make_lanes(F f) {
-  if constexpr (LaneTraits<L>::count == 8) {
-    return L{f(0), f(1), f(2), f(3), f(4), f(5), f(6), f(7)};
-  } else if constexpr (LaneTraits<L>::count == 4) {
-    return L{f(0), f(1), f(2), f(3)};
-  } else {
-    return L{f(0), f(1)};
-  }
-}
-// LaneMath (parallel_bond.hpp) per lane: √ per lane.  (The bond loop's lanes need no |x| or axis
-// choice: normal_to runs only on the rest directions, per bond, once.)
-template <class L>
-struct VectorLaneMath {
-  [[gnu::always_inline]] static L sqrt(L x) {
-    return make_lanes<L>([&](int l) { return std::sqrt(x[l]); });
-  }
-};
 
 // Writes particle i's frame block (ParticleRun::frame): R(q_i) row-major, then its position.
 // The state's columns are taken once, by the constructor, not per particle.
@@ -230,19 +192,8 @@ struct SlabSums {
   std::size_t breaks = 0;
 };
 
-}  // namespace
-
-template <>
-struct LaneMath<Lanes2> : VectorLaneMath<Lanes2> {};
-template <>
-struct LaneMath<Lanes4> : VectorLaneMath<Lanes4> {};
-template <>
-struct LaneMath<Lanes8> : VectorLaneMath<Lanes8> {};
-
-namespace {
-
-// What the bond loop reads and writes (the columns of Simulation::bond_forces), handed to the
-// per-slab kernel so that one copy of it can be compiled for AVX and one for SSE2.
+// What the bond loop reads and writes (the columns of BondedParticleForces::bond_forces), handed to
+// the per-slab kernel so that one copy of it can be compiled for AVX and one for SSE2.
 struct BondLoop {
   static constexpr std::size_t kFrame = ParticleRun::kFrameStride;
   static constexpr std::size_t kLoad = ParticleRun::kBondLoadStride;
@@ -255,6 +206,7 @@ struct BondLoop {
   double cohesion, tan_phi;
   const double* bond_cohesion;
   double* break_time;
+  std::uint8_t* break_mode;
   double now;
   double *emax, *f_prev, *l_prev, *bond_diss;
   double *frame, *bond_load;
@@ -282,50 +234,38 @@ struct BondLoop {
     const auto respond = [&](std::size_t b, double length, const BondDeformation& q,
                              BondResponse& r) __attribute__((always_inline)) {
       const double strain = length * inv_l0[b] - 1.0;
-      const RochaBilinear law{ea[b], ep[b], er[b], kink_r, kink_psi};
+      // Bond b's law (constitutive/parallel_bond.hpp) from its columns: the normal part is the
+      // network's bar; the Mohr–Coulomb limit is on for every bond or for none.
+      const ParallelBond law{RochaBilinear{ea[b], ep[b], er[b], kink_r, kink_psi},
+                             l0[b],
+                             ks[b],
+                             kb[b],
+                             kt[b],
+                             area[b],
+                             polar[b],
+                             rb[b],
+                             shear_limit ? (bond_cohesion ? bond_cohesion[b] : cohesion)
+                                         : std::numeric_limits<double>::infinity(),
+                             tan_phi};
       const double history_before = emax[b];
-      double history = history_before;
-      double force = law.force(strain, history);
+      r = law.respond(strain, q, BondState{history_before, bond_diss[b], false});
+      // The network keeps one history column per bar, ε_max: a bond broken in shear is marked
+      // broken there (ε_max = ε_r), so every reader of ε_max ≥ ε_r (the contacts, the broken
+      // counts, the fracture tracking, a restart) sees it broken; what its normal part stored
+      // then goes to the work-based fracture term (work done on the bar − stored energy), and
+      // the beam modes' release to bond_dissipation.
+      const double history = r.mode == BondBreak::shear ? er[b] : r.state.max_normal_strain;
       double diss = bond_diss[b];
-      if (history < er[b]) {
-        // Beam modes, softened with the bar's secant integrity (parallel_bond.hpp).
-        const double d = law.integrity(history);
-        const double ws =
-            0.5 * ks[b] *
-            (q.shear[0] * q.shear[0] + q.shear[1] * q.shear[1] + q.shear[2] * q.shear[2]);
-        const double wb = 0.5 * kb[b] *
-                          (q.bending[0] * q.bending[0] + q.bending[1] * q.bending[1] +
-                           q.bending[2] * q.bending[2]);
-        const double wt = 0.5 * kt[b] * q.twist * q.twist;
-        diss += (law.integrity(history_before) - d) * (ws + wb + wt);
-        for (int e = 0; e < 3; ++e) {
-          r.shear_force[e] = d * ks[b] * q.shear[e];
-          r.bending_moment[e] = d * kb[b] * q.bending[e];
-        }
-        r.twist_moment = d * kt[b] * q.twist;
-        r.energy_shear = d * ws;
-        r.energy_bending = d * wb;
-        r.energy_twist = d * wt;
-        if (shear_limit) {
-          const double tau =
-              std::hypot(r.shear_force[0], r.shear_force[1], r.shear_force[2]) / area[b] +
-              (polar[b] > 0.0 ? std::abs(r.twist_moment) * rb[b] / polar[b] : 0.0);
-          const double c_b = bond_cohesion ? bond_cohesion[b] : cohesion;
-          if (tau > c_b - force / area[b] * tan_phi) {
-            // A brittle shear break: the modes' energy is released at once; the normal
-            // part is marked broken (its stored energy goes to the work-based fracture).
-            diss += r.energy_shear + r.energy_bending + r.energy_twist;
-            history = er[b];
-            r = BondResponse{};
-          }
-        }
-      }
-      if (history >= er[b]) force = 0.0;  // a broken bond carries nothing
-      r.normal_force = force;
+      // (Not at a tension break: the loop has never booked the beam modes' last secant release
+      // d_before·W there, which the law books; docs/architecture.md, Known debts.)
+      if (r.mode != BondBreak::tension) diss += r.softening_release;
+      if (r.mode == BondBreak::shear) diss += r.beam_break_release;
+      const double force = r.normal_force;  // 0 once broken
       work += 0.5 * (f_prev[b] + force) * (length - l_prev[b]);
       if constexpr (kCommit) {
         if (history >= er[b] && history_before < er[b]) {
           break_time[b] = now;
+          break_mode[b] = static_cast<std::uint8_t>(r.mode);
           ++breaks;
         }
         emax[b] = history;
@@ -334,14 +274,14 @@ struct BondLoop {
         bond_diss[b] = diss;
       }
       if constexpr (kEnergy) {
-        if (history < er[b]) stored += law.stored_energy(strain, history, l0[b]);
-        dissipated += law.dissipated_energy(history, l0[b]);
+        if (history < er[b]) stored += r.energy_normal;
+        dissipated += law.normal.dissipated_energy(history, l0[b]);
         e_shear += r.energy_shear;
         e_bending += r.energy_bending;
         e_twist += r.energy_twist;
         modes += diss;
       }
-      return !(force == 0.0 && history >= er[b]);
+      return history < er[b];
     };
     // Bond b's loads added to its two particles (and the virial), in stored order.
     const auto scatter = [&](std::size_t b, const BondLoads& loads, const V3& separation)
@@ -409,8 +349,9 @@ struct BondLoop {
           bond_kinematics_lanes<L>(separation, n0, p0, rot_a.data(), rot_c.data(), rest);
       if constexpr (!kEnergy) {
         // The common case, every lane of the group undamaged after this step (ε_max ≤ ε_p) and
-        // no Mohr–Coulomb limit to test: respond's operations lane-wise.  There the law is
-        // linear (F = EA·ε), the integrity is exactly 1 (so d·k·q = k·q and the modes release
+        // no Mohr–Coulomb limit to test: the law's operations (ParallelBond::respond) lane-wise,
+        // the beam modes through its own beam_action at d = 1.  There the normal part is linear
+        // (F = EA·ε), the integrity is exactly 1 (so d·k·q = k·q and the modes release
         // (1 − 1)·W = 0, leaving bond_diss as it is), nothing breaks, and every bond carries:
         // each lane gets the bits respond gives it, and the work is summed in stored order.
         const L strain = k.length * bond_lanes(inv_l0) - 1.0;
@@ -422,12 +363,11 @@ struct BondLoop {
         if (all_undamaged) {
           BondActionT<L> action;
           action.normal_force = bond_lanes(ea) * strain;
-          const L shear_k = bond_lanes(ks), bending_k = bond_lanes(kb);
-          for (int e = 0; e < 3; ++e) {
-            action.shear_force[e] = shear_k * k.deformation.shear[e];
-            action.bending_moment[e] = bending_k * k.deformation.bending[e];
-          }
-          action.twist_moment = bond_lanes(kt) * k.deformation.twist;
+          const BeamActionT<L> beam = beam_action<L>(L{} + 1.0, bond_lanes(ks), bond_lanes(kb),
+                                                     bond_lanes(kt), k.deformation);
+          action.shear_force = beam.shear_force;
+          action.bending_moment = beam.bending_moment;
+          action.twist_moment = beam.twist_moment;
           const L step_work =
               0.5 * (bond_lanes(f_prev) + action.normal_force) * (k.length - bond_lanes(l_prev));
           for (std::size_t l = 0; l < kLanes; ++l) work += step_work[l];
@@ -503,7 +443,6 @@ template <bool kEnergy, bool kCommit>
 SlabSums bond_slab_sse2(const BondLoop& loop, std::size_t s) {
   return loop.run_slab<kEnergy, kCommit, Lanes2>(s);
 }
-enum class LaneSet { sse2, avx, avx512 };
 #if defined(__x86_64__) || defined(__i386__)
 template <bool kEnergy, bool kCommit>
 __attribute__((target("avx"))) SlabSums bond_slab_avx(const BondLoop& loop, std::size_t s) {
@@ -512,32 +451,6 @@ __attribute__((target("avx"))) SlabSums bond_slab_avx(const BondLoop& loop, std:
 template <bool kEnergy, bool kCommit>
 __attribute__((target("avx512f"))) SlabSums bond_slab_avx512(const BondLoop& loop, std::size_t s) {
   return loop.run_slab<kEnergy, kCommit, Lanes8>(s);
-}
-// The widest lane set the CPU runs, or the one the environment variable LDEM_LANES names
-// (sse2, avx, avx512): the results are the same bits whichever runs, and
-// tests/app/cli_test.cpp checks that by running each.
-LaneSet detect_lane_set() {
-  const bool avx512 = __builtin_cpu_supports("avx512f") != 0;
-  const bool avx = __builtin_cpu_supports("avx") != 0;
-  const char* forced = std::getenv("LDEM_LANES");
-  if (forced == nullptr || *forced == '\0') {
-    return avx512 ? LaneSet::avx512 : avx ? LaneSet::avx : LaneSet::sse2;
-  }
-  const std::string name = forced;
-  if (name == "sse2") return LaneSet::sse2;
-  if (name == "avx" && avx) return LaneSet::avx;
-  if (name == "avx512" && avx512) return LaneSet::avx512;
-  if (name == "avx" || name == "avx512") {
-    throw std::invalid_argument("environment variable LDEM_LANES = " + name +
-                                ": this CPU does not have " + (name == "avx" ? "AVX" : "AVX-512F"));
-  }
-  throw std::invalid_argument("environment variable LDEM_LANES = " + name +
-                              ": expected sse2, avx or avx512 (the lane width of the particle "
-                              "bond loop; unset, the widest this CPU has)");
-}
-LaneSet lane_set() {
-  static const LaneSet set = detect_lane_set();
-  return set;
 }
 #else
 template <bool kEnergy, bool kCommit>
@@ -548,26 +461,7 @@ template <bool kEnergy, bool kCommit>
 SlabSums bond_slab_avx512(const BondLoop& loop, std::size_t s) {
   return loop.run_slab<kEnergy, kCommit, Lanes2>(s);
 }
-LaneSet lane_set() {
-  // Off x86 there is one lane set, the 2-lane one: LDEM_LANES may only name it.
-  static const LaneSet set = [] {
-    const char* forced = std::getenv("LDEM_LANES");
-    if (forced != nullptr && *forced != '\0' && std::string(forced) != "sse2") {
-      throw std::invalid_argument(std::string("environment variable LDEM_LANES = ") + forced +
-                                  ": this build has only the 2-lane bond loop (sse2)");
-    }
-    return LaneSet::sse2;
-  }();
-  return set;
-}
 #endif
-}  // namespace
-
-void check_lane_override() {
-  lane_set();
-}
-
-namespace {
 
 template <bool kEnergy, bool kCommit>
 SlabSums bond_slab(const BondLoop& loop, std::size_t s) {
@@ -588,7 +482,7 @@ double particle_omega_bound(const std::vector<std::uint32_t>& node_a,
                             const std::vector<std::uint32_t>& node_b,
                             const std::vector<double>& bar_stiffness,
                             const std::vector<double>& rest_length, const std::vector<double>& mass,
-                            const RotationalModel& model) {
+                            const BondedParticleSpec& model) {
   // Block Gershgorin: λ_max(D K D) ≤ max_i Σ_j ‖(D K D)_ij‖₂ with D = diag(1/√m, 1/√I) per
   // particle.  A beam of length L in its own frame is block diagonal: axial (k_n), twist (k_t)
   // and two transverse (displacement, rotation) pairs with the Euler–Bernoulli matrices
@@ -684,12 +578,12 @@ double particle_omega_bound(const std::vector<std::uint32_t>& node_a,
   return std::sqrt(lambda);
 }
 
-void Simulation::setup_particles() {
-  const RotationalModel& rm = *rot_;
+void BondedParticleForces::setup_particles() {
+  const BondedParticleSpec& rm = spec_;
   const std::size_t n = net_.nodes.size(), nb = net_.bars.size();
   const auto check = [&](const std::vector<double>& v, std::size_t size, const char* what) {
     if (v.size() != size) {
-      throw std::invalid_argument(std::string("rotational model: ") + what + " has " +
+      throw std::invalid_argument(std::string("bonded-particle model: ") + what + " has " +
                                   std::to_string(v.size()) + " values for " + std::to_string(size));
     }
   };
@@ -703,14 +597,13 @@ void Simulation::setup_particles() {
   check(rm.bond_radius, nb, "bond_radius");
   if (!rm.bond_cohesion.empty()) check(rm.bond_cohesion, nb, "bond_cohesion");
   if (net_.first_mirror_bar() != nb) {
-    throw std::invalid_argument("rotational model: a particle network has no mirror bars");
+    throw std::invalid_argument("bonded-particle model: a particle network has no mirror bars");
   }
   if (rm.dimension != 2 && rm.dimension != 3) {
-    throw std::invalid_argument("rotational model: dimension must be 2 or 3");
+    throw std::invalid_argument("bonded-particle model: dimension must be 2 or 3");
   }
   prun_ = std::make_unique<ParticleRun>();
   ParticleRun& p = *prun_;
-  p.inv_inertia.resize(n);
   p.has_impactor = rm.impactor.has_value();
   p.impactor = static_cast<std::uint32_t>(p.has_impactor ? n - 1 : n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -718,7 +611,6 @@ void Simulation::setup_particles() {
       throw std::invalid_argument("particle " + std::to_string(i) +
                                   " has no moment of inertia or radius");
     }
-    p.inv_inertia[i] = 1.0 / rm.inertia[i];
     // The impactor is not in the cell grid (its size would set the cells): see rebuild.
     if (i != p.impactor) p.max_radius = std::max(p.max_radius, rm.radius[i]);
   }
@@ -729,12 +621,6 @@ void Simulation::setup_particles() {
   p.skin = rm.skin > 0.0 ? rm.skin : 0.5 * min_radius;
   p.frame.assign(ParticleRun::kFrameStride * n, 0.0);
   p.bond_load.assign(ParticleRun::kBondLoadStride * n, 0.0);
-  p.mx.assign(n, 0.0);
-  p.my.assign(n, 0.0);
-  p.mz.assign(n, 0.0);
-  p.wnx.assign(n, 0.0);
-  p.wny.assign(n, 0.0);
-  p.wnz.assign(n, 0.0);
   p.n0x.resize(nb);
   p.n0y.resize(nb);
   p.n0z.resize(nb);
@@ -758,6 +644,7 @@ void Simulation::setup_particles() {
                                 static_cast<std::uint32_t>(b));
   }
   std::sort(p.bond_of_pair.begin(), p.bond_of_pair.end());
+  p.break_mode.assign(nb, static_cast<std::uint8_t>(BondBreak::none));
   const std::size_t slabs = net_.bars.slab_count() + 1;
   p.slab_shear.assign(slabs, 0.0);
   p.slab_bending.assign(slabs, 0.0);
@@ -772,26 +659,19 @@ void Simulation::setup_particles() {
     }
   }
 
-  state_.wx.assign(n, 0.0);
-  state_.wy.assign(n, 0.0);
-  state_.wz.assign(n, 0.0);
-  state_.qw.assign(n, 1.0);
-  state_.qx.assign(n, 0.0);
-  state_.qy.assign(n, 0.0);
-  state_.qz.assign(n, 0.0);
-  state_.bond_dissipation.assign(nb, 0.0);
-  state_.contact_key.clear();
-  state_.contact_sx.clear();
-  state_.contact_sy.clear();
-  state_.contact_sz.clear();
+  state_->bond_dissipation.assign(nb, 0.0);
+  state_->contact_key.clear();
+  state_->contact_sx.clear();
+  state_->contact_sy.clear();
+  state_->contact_sz.clear();
   if (p.has_impactor) setup_impactor();
   if (rm.contacts) rebuild_neighbours();
 }
 
 // The impactor: unbonded last node, launched with v₀ (v_{−1/2} = v₀: no force acts before it
 // touches), its launch energy booked as the run's external work (see SphereImpactor).
-void Simulation::setup_impactor() {
-  const RotationalModel& rm = *rot_;
+void BondedParticleForces::setup_impactor() {
+  const BondedParticleSpec& rm = spec_;
   ParticleRun& p = *prun_;
   const std::uint32_t s = p.impactor;
   if (s == 0) throw std::invalid_argument("impactor: the model has no particle besides it");
@@ -809,23 +689,23 @@ void Simulation::setup_impactor() {
   }
   p.impactor_axis = scale(1.0 / speed, v0);
   p.impactor_start = {net_.nodes.x[s], net_.nodes.y[s], net_.nodes.z[s]};
-  state_.vx[s] = v0[0];
-  state_.vy[s] = v0[1];
-  state_.vz[s] = v0[2];
+  state_->vx[s] = v0[0];
+  state_->vy[s] = v0[1];
+  state_->vz[s] = v0[2];
   const double launch = 0.5 * net_.nodes.mass[s] * speed * speed;
-  state_.integrals.external_work = launch;
-  state_.integrals.max_external_work = launch;
+  state_->integrals.external_work = launch;
+  state_->integrals.max_external_work = launch;
 }
 
 // The neighbour list: every pair closer than the skin and every particle closer than the skin
 // to a wall, at the current positions, sorted by key; springs carried over by key.
-void Simulation::rebuild_neighbours() {
-  const RotationalModel& rm = *rot_;
+void BondedParticleForces::rebuild_neighbours() {
+  const BondedParticleSpec& rm = spec_;
   ParticleRun& p = *prun_;
   const std::size_t n = net_.nodes.size();
-  const double* x = state_.x.data();
-  const double* y = state_.y.data();
-  const double* z = state_.z.data();
+  const double* x = state_->x.data();
+  const double* y = state_->y.data();
+  const double* z = state_->z.data();
   // The impactor (if any) is node n − 1 and stays out of the grid: the specimen is [0, ns).
   const std::size_t ns = p.has_impactor ? n - 1 : n;
   std::array<double, 3> lo{x[0], y[0], z[0]}, hi = lo;
@@ -868,7 +748,7 @@ void Simulation::rebuild_neighbours() {
       list.push_back(c);
     });
   }
-  const double t = state_.time;
+  const double t = state_->time;
   for (std::size_t w = 0; w < rm.walls.size(); ++w) {
     const RigidWall& wall = rm.walls[w];
     const double travel = wall_travel(wall, t);
@@ -893,17 +773,17 @@ void Simulation::rebuild_neighbours() {
   std::size_t o = 0;
   for (std::size_t k = 0; k < list.size(); ++k) {
     keys[k] = list[k].key;
-    while (o < state_.contact_key.size() && state_.contact_key[o] < keys[k]) ++o;
-    if (o < state_.contact_key.size() && state_.contact_key[o] == keys[k]) {
-      sx[k] = state_.contact_sx[o];
-      sy[k] = state_.contact_sy[o];
-      sz[k] = state_.contact_sz[o];
+    while (o < state_->contact_key.size() && state_->contact_key[o] < keys[k]) ++o;
+    if (o < state_->contact_key.size() && state_->contact_key[o] == keys[k]) {
+      sx[k] = state_->contact_sx[o];
+      sy[k] = state_->contact_sy[o];
+      sz[k] = state_->contact_sz[o];
     }
   }
-  state_.contact_key.swap(keys);
-  state_.contact_sx.swap(sx);
-  state_.contact_sy.swap(sy);
-  state_.contact_sz.swap(sz);
+  state_->contact_key.swap(keys);
+  state_->contact_sx.swap(sx);
+  state_->contact_sy.swap(sy);
+  state_->contact_sz.swap(sz);
   p.contacts.swap(list);
   p.live_breaks = ParticleRun::kStale;
   // A pair of particles at gap g at the build, each moved by at most δ since, is at a gap of at
@@ -917,8 +797,8 @@ void Simulation::rebuild_neighbours() {
     const ParticleContact& c = p.contacts[k];
     // +0.0 exactly (not −0.0): the screen would write +0.0, and a skipped spring keeps its bits.
     const auto zero = [](double v) { return v == 0.0 && !std::signbit(v); };
-    if (c.wall || !zero(state_.contact_sx[k]) || !zero(state_.contact_sy[k]) ||
-        !zero(state_.contact_sz[k]))
+    if (c.wall || !zero(state_->contact_sx[k]) || !zero(state_->contact_sy[k]) ||
+        !zero(state_->contact_sz[k]))
       continue;
     const double dx = x[c.j] - x[c.i], dy = y[c.j] - y[c.i], dz = z[c.j] - z[c.i];
     const double radii = rm.radius[c.i] + rm.radius[c.j];
@@ -926,15 +806,15 @@ void Simulation::rebuild_neighbours() {
   }
   p.moved_since_build = 0.0;
   p.moved2 = 0.0;  // the positions are the build's
-  p.build_x = state_.x;
-  p.build_y = state_.y;
-  p.build_z = state_.z;
+  p.build_x = state_->x;
+  p.build_y = state_->y;
+  p.build_z = state_->z;
   ++p.builds;
 }
 
 // ParticleRun::slab_split and owned for `threads` threads.  Which thread does what changes no
 // result: each slab's sums and each particle's loads are the same whoever computes them.
-void Simulation::partition_bond_work(int threads) {
+void BondedParticleForces::partition_bond_work(int threads) {
   ParticleRun& p = *prun_;
   const Bars& bars = net_.bars;
   const std::size_t slabs = bars.slab_count(), n = net_.nodes.size();
@@ -987,8 +867,8 @@ void Simulation::partition_bond_work(int threads) {
 // softened by the bar's integrity; force and moments scattered to both particles.  Same slab
 // colouring as the lattice: deterministic for any thread count.
 template <bool kEnergy, bool kCommit>
-void Simulation::bond_forces() {
-  const RotationalModel& rm = *rot_;
+void BondedParticleForces::bond_forces() {
+  const BondedParticleSpec& rm = spec_;
   ParticleRun& p = *prun_;
   const Bars& bars = net_.bars;
   const std::uint32_t* na = bars.node_a.data();
@@ -1008,22 +888,22 @@ void Simulation::bond_forces() {
   const bool shear_limit = std::isfinite(rm.cohesion);
   const double cohesion = rm.cohesion, tan_phi = rm.friction_tangent;
   const double* bond_cohesion = rm.bond_cohesion.empty() ? nullptr : rm.bond_cohesion.data();
-  double* break_time = state_.break_time.data();
-  const double now = state_.time;
-  double* emax = state_.max_strain.data();
-  double* f_prev = state_.bar_force.data();
-  double* l_prev = state_.bar_length.data();
-  double* slab_work = state_.slab_work.data();
-  double* bond_diss = state_.bond_dissipation.data();
+  double* break_time = state_->break_time.data();
+  const double now = state_->time;
+  double* emax = state_->max_strain.data();
+  double* f_prev = state_->bar_force.data();
+  double* l_prev = state_->bar_length.data();
+  double* slab_work = state_->slab_work.data();
+  double* bond_diss = state_->bond_dissipation.data();
   constexpr std::size_t kLoad = ParticleRun::kBondLoadStride;
   double* frame = p.frame.data();
   double* bond_load = p.bond_load.data();
-  double* fx = fx_.data();
-  double* fy = fy_.data();
-  double* fz = fz_.data();
-  double* mx = p.mx.data();
-  double* my = p.my.data();
-  double* mz = p.mz.data();
+  double* fx = col_.force[0]->data();
+  double* fy = col_.force[1]->data();
+  double* fz = col_.force[2]->data();
+  double* mx = col_.moment[0]->data();
+  double* my = col_.moment[1]->data();
+  double* mz = col_.moment[2]->data();
   const double* n0x = p.n0x.data();
   const double* n0y = p.n0y.data();
   const double* n0z = p.n0z.data();
@@ -1035,23 +915,52 @@ void Simulation::bond_forces() {
   // Virial stress (particle_stress.hpp), only when asked for: Σ sym(r ⊗ f) per particle.
   const bool stress_on = p.stress_on;
   double* stress = p.stress.data();
-  const BondLoop loop{na,          nb,        l0,      inv_l0,        ea,
-                      ep,          er,        kink_r,  kink_psi,      ks,
-                      kb,          kt,        area,    polar,         rb,
-                      shear_limit, cohesion,  tan_phi, bond_cohesion, break_time,
-                      now,         emax,      f_prev,  l_prev,        bond_diss,
-                      frame,       bond_load, n0x,     n0y,           n0z,
-                      p0x,         p0y,       p0z,     begin,         stress_on,
+  const BondLoop loop{na,
+                      nb,
+                      l0,
+                      inv_l0,
+                      ea,
+                      ep,
+                      er,
+                      kink_r,
+                      kink_psi,
+                      ks,
+                      kb,
+                      kt,
+                      area,
+                      polar,
+                      rb,
+                      shear_limit,
+                      cohesion,
+                      tan_phi,
+                      bond_cohesion,
+                      break_time,
+                      p.break_mode.data(),
+                      now,
+                      emax,
+                      f_prev,
+                      l_prev,
+                      bond_diss,
+                      frame,
+                      bond_load,
+                      n0x,
+                      n0y,
+                      n0z,
+                      p0x,
+                      p0y,
+                      p0z,
+                      begin,
+                      stress_on,
                       stress};
 
-  if (p.partition_threads != threads_) partition_bond_work(threads_);
+  if (p.partition_threads != col_.threads) partition_bond_work(col_.threads);
   const std::size_t parts = static_cast<std::size_t>(p.partition_threads);
   const std::uint32_t* owned = p.owned.data();
   const std::size_t* owned_begin = p.owned_begin.data();
   // The frames, unless the node loop wrote them (ParticleRun::frames_current), and the virial.
   const bool write_frames = !p.frames_current;
-  const FrameWriter write_frame(state_, frame);
-#pragma omp parallel num_threads(threads_)
+  const FrameWriter write_frame(*state_, frame);
+#pragma omp parallel num_threads(col_.threads)
   {
     // Thread tid takes the parts tid, tid + nt, …: its own one, unless the runtime gave fewer
     // threads than asked.
@@ -1084,9 +993,9 @@ void Simulation::bond_forces() {
             }
           }
           if constexpr (kEnergy) {
-            slab_stored_[s] = sums.stored;
-            slab_dissipated_[s] = sums.dissipated;
-            slab_work_now_[s] = slab_work[s] + (kCommit ? 0.0 : work);
+            slabs_.stored[s] = sums.stored;
+            slabs_.dissipated[s] = sums.dissipated;
+            slabs_.work_now[s] = slab_work[s] + (kCommit ? 0.0 : work);
             p.slab_shear[s] = sums.shear;
             p.slab_bending[s] = sums.bending;
             p.slab_twist[s] = sums.twist;
@@ -1112,9 +1021,9 @@ void Simulation::bond_forces() {
   }
   if constexpr (kEnergy) {
     // The (empty) mirror group of the lattice layout.
-    slab_stored_[slabs] = 0.0;
-    slab_dissipated_[slabs] = 0.0;
-    slab_work_now_[slabs] = slab_work[slabs];
+    slabs_.stored[slabs] = 0.0;
+    slabs_.dissipated[slabs] = 0.0;
+    slabs_.work_now[slabs] = slab_work[slabs];
     p.shear = p.bending = p.twist = p.modes = 0.0;
     for (std::size_t s = 0; s < slabs; ++s) {
       p.shear += p.slab_shear[s];
@@ -1125,37 +1034,44 @@ void Simulation::bond_forces() {
   }
 }
 
-template void Simulation::bond_forces<true, true>();
-template void Simulation::bond_forces<false, true>();
-template void Simulation::bond_forces<true, false>();
+template void BondedParticleForces::bond_forces<true, true>();
+template void BondedParticleForces::bond_forces<false, true>();
+template void BondedParticleForces::bond_forces<true, false>();
 
 // Contacts and walls at t_n, serially in key order (see the header).  The tangential increment
 // over [t_{n−1}, t_n] comes from the velocities v_{n−1/2}, ω_{n−1/2} at the contact point; the
 // contact point sits in the middle of the overlap (lever arms r − δ/2), so a contact exerts no
 // net moment on the pair and angular momentum is conserved.
-void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offset) {
-  const RotationalModel& rm = *rot_;
+void BondedParticleForces::contact_forces(bool energy, bool commit, std::size_t wall_offset) {
+  const BondedParticleSpec& rm = spec_;
   ParticleRun& p = *prun_;
-  const double dt = dt_;
-  const double t = state_.time;
+  const double dt = col_.dt;
+  const double t = state_->time;
   const std::size_t nw = rm.walls.size();
-  for (std::size_t k = 0; k < 3 * nw; ++k) boundary_force_now_[wall_offset + k] = 0.0;
+  double* boundary_now = col_.boundary_force_now->data();
+  double* fx = col_.force[0]->data();
+  double* fy = col_.force[1]->data();
+  double* fz = col_.force[2]->data();
+  double* mx = col_.moment[0]->data();
+  double* my = col_.moment[1]->data();
+  double* mz = col_.moment[2]->data();
+  for (std::size_t k = 0; k < 3 * nw; ++k) boundary_now[wall_offset + k] = 0.0;
   p.contact_energy = 0.0;
   p.friction_step = 0.0;
   p.wall_switch_work = 0.0;
   p.active = 0;
   if (!rm.contacts) return;
-  const double* x = state_.x.data();
-  const double* y = state_.y.data();
-  const double* z = state_.z.data();
-  const double* vx = state_.vx.data();
-  const double* vy = state_.vy.data();
-  const double* vz = state_.vz.data();
-  const double* wx = state_.wx.data();
-  const double* wy = state_.wy.data();
-  const double* wz = state_.wz.data();
+  const double* x = state_->x.data();
+  const double* y = state_->y.data();
+  const double* z = state_->z.data();
+  const double* vx = state_->vx.data();
+  const double* vy = state_->vy.data();
+  const double* vz = state_->vz.data();
+  const double* wx = state_->wx.data();
+  const double* wy = state_->wy.data();
+  const double* wz = state_->wz.data();
   const double* er = net_.bars.ultimate_strain.data();
-  const double* emax = state_.max_strain.data();
+  const double* emax = state_->max_strain.data();
   const double nu = rm.contact_poisson_ratio;
   const bool hertz = rm.contact.normal_model == ContactLaw::Normal::hertz;
   // Two-material Hertz modulus of a particle–impactor pair (SphereImpactor).
@@ -1202,9 +1118,9 @@ void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offse
   ContactOutcome* outcome = p.outcome.data();
   const ParticleContact* contacts = p.contacts.data();
   const double* radius = rm.radius.data();
-  double* spring_x = state_.contact_sx.data();
-  double* spring_y = state_.contact_sy.data();
-  double* spring_z = state_.contact_sz.data();
+  double* spring_x = state_->contact_sx.data();
+  double* spring_y = state_->contact_sy.data();
+  double* spring_z = state_->contact_sz.data();
   const std::uint32_t* live_index = p.live.data();
   const V3* walls_at = wall_pos.data();
   const double* walls_advance = wall_advance.data();
@@ -1215,9 +1131,9 @@ void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offse
   const ContactLaw base_law = rm.contact;
   const double young = rm.contact_young_modulus;
   const std::uint32_t impactor = p.impactor;
-  const bool first_step = state_.step == 0;
+  const bool first_step = state_->step == 0;
   // Chunks, not halves: the touching candidates cluster in key order (wall contacts last).
-#pragma omp parallel for num_threads(threads_) schedule(dynamic, 1024)
+#pragma omp parallel for num_threads(col_.threads) schedule(dynamic, 1024)
   for (std::size_t k = 0; k < live; ++k) {
     const std::uint32_t c = live_index[k];
     if (screen_gap[c] > reach) {  // apart since the build (rebuild_neighbours): spring is 0
@@ -1263,18 +1179,18 @@ void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offse
         return 4.0 / 3.0 * young / (1.0 - nu * nu) * std::sqrt(radius[i]);
       };
       // A contact that closes or opens within the step.  The wall's work over [t_{n−1}, t_n] is
-      // booked by the trapezoidal rule, ½(F_{n−1} + F_n)·(p_n − p_{n−1}) (Simulation::advance),
-      // which assumes the force linear in time over the step; a contact's normal force is zero
-      // until its overlap δ crosses 0, so over this one step it is not.  With the particle and
-      // the wall moving linearly over the step, δ is linear in time from δ_{n−1} to δ_n, and
-      // the exact work of the normal force F_n(δ) = dE_n/dδ on a wall advancing a along its
-      // normal is  a·∫F_n dδ/(δ_n − δ_{n−1}) = a·E_n(δ_touching)/|δ_n − δ_{n−1}|,  where the
-      // trapezoid booked a·½F_n(δ_touching): for the linear law the trapezoid overstates it by
-      // ½F·a·(1 − θ), θ = δ_touching/|δ_n − δ_{n−1}| the touching fraction of the step, up to
-      // ½F·a when the contact closes at the end of the step.  The difference is booked here, so
-      // a platen meeting a particle at rest books exactly the energy the contact then stores.
-      // (The tangential part keeps the trapezoid: it does no work on a wall moving along its
-      // normal.  A particle moving over the step keeps its own switch error in its kinetic
+      // booked by the trapezoidal rule, ½(F_{n−1} + F_n)·(p_n − p_{n−1})
+      // (BondedParticleForces::advance), which assumes the force linear in time over the step; a
+      // contact's normal force is zero until its overlap δ crosses 0, so over this one step it is
+      // not.  With the particle and the wall moving linearly over the step, δ is linear in time
+      // from δ_{n−1} to δ_n, and the exact work of the normal force F_n(δ) = dE_n/dδ on a wall
+      // advancing a along its normal is  a·∫F_n dδ/(δ_n − δ_{n−1}) = a·E_n(δ_touching)/|δ_n −
+      // δ_{n−1}|,  where the trapezoid booked a·½F_n(δ_touching): for the linear law the trapezoid
+      // overstates it by ½F·a·(1 − θ), θ = δ_touching/|δ_n − δ_{n−1}| the touching fraction of the
+      // step, up to ½F·a when the contact closes at the end of the step.  The difference is booked
+      // here, so a platen meeting a particle at rest books exactly the energy the contact then
+      // stores. (The tangential part keeps the trapezoid: it does no work on a wall moving along
+      // its normal.  A particle moving over the step keeps its own switch error in its kinetic
       // energy, see energy_ledger.hpp.)
       if (walls_advance[w] != 0.0) {
         // δ_{n−1} = r − (x_n − Δt·v_{n−1/2} − p_{n−1})·n = δ_n − a + Δt·v_{n−1/2}·n.
@@ -1340,32 +1256,32 @@ void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offse
     ++active;
     if (!ct.wall) {
       const std::uint32_t j = ct.j;
-      fx_[j] += f_on[0];
-      fy_[j] += f_on[1];
-      fz_[j] += f_on[2];
-      fx_[i] -= f_on[0];
-      fy_[i] -= f_on[1];
-      fz_[i] -= f_on[2];
+      fx[j] += f_on[0];
+      fy[j] += f_on[1];
+      fz[j] += f_on[2];
+      fx[i] -= f_on[0];
+      fy[i] -= f_on[1];
+      fz[i] -= f_on[2];
       if (p.stress_on) {
         add_virial(p.stress.data() + kStressComponents * i, out.arm_i, scale(-1.0, f_on));
         add_virial(p.stress.data() + kStressComponents * j, out.arm_j, f_on);
       }
-      p.mx[j] += out.moment_j[0];
-      p.my[j] += out.moment_j[1];
-      p.mz[j] += out.moment_j[2];
-      p.mx[i] += out.moment_i[0];
-      p.my[i] += out.moment_i[1];
-      p.mz[i] += out.moment_i[2];
+      mx[j] += out.moment_j[0];
+      my[j] += out.moment_j[1];
+      mz[j] += out.moment_j[2];
+      mx[i] += out.moment_i[0];
+      my[i] += out.moment_i[1];
+      mz[i] += out.moment_i[2];
       if (j == p.impactor) p.impactor_force = add(p.impactor_force, f_on);
     } else {
-      fx_[i] += f_on[0];
-      fy_[i] += f_on[1];
-      fz_[i] += f_on[2];
+      fx[i] += f_on[0];
+      fy[i] += f_on[1];
+      fz[i] += f_on[2];
       if (p.stress_on) add_virial(p.stress.data() + kStressComponents * i, out.arm_i, f_on);
-      p.mx[i] += out.moment_i[0];
-      p.my[i] += out.moment_i[1];
-      p.mz[i] += out.moment_i[2];
-      for (int e = 0; e < 3; ++e) boundary_force_now_[wall_offset + 3 * ct.j + e] += f_on[e];
+      mx[i] += out.moment_i[0];
+      my[i] += out.moment_i[1];
+      mz[i] += out.moment_i[2];
+      for (int e = 0; e < 3; ++e) boundary_now[wall_offset + 3 * ct.j + e] += f_on[e];
     }
     if (energy) energy_sum += out.energy;
     friction_sum += out.dissipated;
@@ -1377,178 +1293,12 @@ void Simulation::contact_forces(bool energy, bool commit, std::size_t wall_offse
   p.active = active;
 }
 
-// ω_{n+1/2} from the moments (same damping as the translations), the ledger's products, and on
-// commit the exponential-map update of the orientations.
-namespace {
-
-// What advance_rotation_block reads and writes, handed to one copy of its loop per lane set
-// (as BondLoop is).  Per particle: ω_{n+1/2} from the moments (central difference with mass-
-// proportional damping), on commit q ← exp(½ ω Δt) ⊗ q (particles/rotation.hpp), and the ledger
-// products I|ω−|², I ω−·ω+, I|ω+|² added in node order.
-struct RotationLoop {
-  const double *wx, *wy, *wz, *mx, *my, *mz, *inv_inertia, *inertia;
-  double *wnx, *wny, *wnz, *qw, *qx, *qy, *qz;
-  double dt, keep, inv_gain;
-  bool planar, commit;
-
-  template <class L>
-  [[gnu::always_inline]] std::array<double, 3> run(std::size_t lo, std::size_t hi) const {
-    double old2 = 0.0, cross_sum = 0.0, new2 = 0.0;
-    const auto one = [&](std::size_t i) __attribute__((always_inline)) {
-      const double s = dt * inv_inertia[i];
-      const double nx = planar ? 0.0 : (keep * wx[i] + s * mx[i]) * inv_gain;
-      const double ny = planar ? 0.0 : (keep * wy[i] + s * my[i]) * inv_gain;
-      const double nz = (keep * wz[i] + s * mz[i]) * inv_gain;
-      wnx[i] = nx;
-      wny[i] = ny;
-      wnz[i] = nz;
-      if (commit) {
-        const Quaternion q = advance_orientation({qw[i], qx[i], qy[i], qz[i]}, {nx, ny, nz}, dt);
-        qw[i] = q.w;
-        qx[i] = q.x;
-        qy[i] = q.y;
-        qz[i] = q.z;
-      }
-      const double ox = wx[i], oy = wy[i], oz = wz[i];
-      old2 += inertia[i] * (ox * ox + oy * oy + oz * oz);
-      cross_sum += inertia[i] * (ox * nx + oy * ny + oz * nz);
-      new2 += inertia[i] * (nx * nx + ny * ny + nz * nz);
-    };
-    // Groups of consecutive particles, one per lane, with the scalar operations in the scalar
-    // order (the small-turn quaternion and the normalised product are the same templates as
-    // advance_orientation's): the same bits.  A group with a turn too large for the Taylor
-    // series takes the scalar update, particle by particle.
-    constexpr std::size_t kLanes = LaneTraits<L>::count;
-    const auto sqrt = [](L v) __attribute__((always_inline)) {
-      return LaneMath<L>::sqrt(v);
-    };
-    std::size_t i = lo;
-    for (; i + kLanes <= hi; i += kLanes) {
-      const auto col = [&](const double* c) __attribute__((always_inline)) {
-        return make_lanes<L>([&](int l) { return c[i + l]; });
-      };
-      const L s = dt * col(inv_inertia);
-      L nx{}, ny{};
-      if (!planar) {
-        nx = (keep * col(wx) + s * col(mx)) * inv_gain;
-        ny = (keep * col(wy) + s * col(my)) * inv_gain;
-      }
-      const L nz = (keep * col(wz) + s * col(mz)) * inv_gain;
-      for (std::size_t l = 0; l < kLanes; ++l) {
-        wnx[i + l] = nx[l];
-        wny[i + l] = ny[l];
-        wnz[i + l] = nz[l];
-      }
-      if (commit) {
-        const L phi_x = nx * dt, phi_y = ny * dt, phi_z = nz * dt;
-        const L h = 0.5 * sqrt(phi_x * phi_x + phi_y * phi_y + phi_z * phi_z);
-        bool small = true;
-        for (std::size_t l = 0; l < kLanes; ++l) small &= h[l] < 1e-4;
-        if (small) {
-          const QuaternionLanes<L> q =
-              product_normalised<L>(small_turn_quaternion<L>(phi_x, phi_y, phi_z, h),
-                                    {col(qw), col(qx), col(qy), col(qz)}, sqrt);
-          for (std::size_t l = 0; l < kLanes; ++l) {
-            qw[i + l] = q.w[l];
-            qx[i + l] = q.x[l];
-            qy[i + l] = q.y[l];
-            qz[i + l] = q.z[l];
-          }
-        } else {
-          for (std::size_t l = 0; l < kLanes; ++l) {
-            const Quaternion q = advance_orientation({qw[i + l], qx[i + l], qy[i + l], qz[i + l]},
-                                                     {nx[l], ny[l], nz[l]}, dt);
-            qw[i + l] = q.w;
-            qx[i + l] = q.x;
-            qy[i + l] = q.y;
-            qz[i + l] = q.z;
-          }
-        }
-      }
-      const L ox = col(wx), oy = col(wy), oz = col(wz), inertia_l = col(inertia);
-      const L o2 = inertia_l * (ox * ox + oy * oy + oz * oz);
-      const L c2 = inertia_l * (ox * nx + oy * ny + oz * nz);
-      const L n2 = inertia_l * (nx * nx + ny * ny + nz * nz);
-      for (std::size_t l = 0; l < kLanes; ++l) {
-        old2 += o2[l];
-        cross_sum += c2[l];
-        new2 += n2[l];
-      }
-    }
-    for (; i < hi; ++i) one(i);
-    return {old2, cross_sum, new2};
-  }
-};
-
-std::array<double, 3> rotation_run_sse2(const RotationLoop& loop, std::size_t lo, std::size_t hi) {
-  return loop.run<Lanes2>(lo, hi);
-}
-#if defined(__x86_64__) || defined(__i386__)
-__attribute__((target("avx"))) std::array<double, 3> rotation_run_avx(const RotationLoop& loop,
-                                                                      std::size_t lo,
-                                                                      std::size_t hi) {
-  return loop.run<Lanes4>(lo, hi);
-}
-__attribute__((target("avx512f"))) std::array<double, 3> rotation_run_avx512(
-    const RotationLoop& loop, std::size_t lo, std::size_t hi) {
-  return loop.run<Lanes8>(lo, hi);
-}
-#else
-std::array<double, 3> rotation_run_avx(const RotationLoop& loop, std::size_t lo, std::size_t hi) {
-  return loop.run<Lanes2>(lo, hi);
-}
-std::array<double, 3> rotation_run_avx512(const RotationLoop& loop, std::size_t lo,
-                                          std::size_t hi) {
-  return loop.run<Lanes2>(lo, hi);
-}
-#endif
-
-}  // namespace
-
-void Simulation::advance_rotation_block(std::size_t blk, std::size_t lo, std::size_t hi,
-                                        bool commit) {
-  const RotationalModel& rm = *rot_;
+void BondedParticleForces::track_displacement_block(std::size_t blk, std::size_t lo,
+                                                    std::size_t hi) {
   ParticleRun& p = *prun_;
-  const double dt = dt_, c = settings_.damping;
-  // Independent per particle; run inside the node loop's blocks, so the rotations cost no
-  // parallel region of their own and no serial pass over the particles.
-  const RotationLoop loop{state_.wx.data(),     state_.wy.data(),
-                          state_.wz.data(),     p.mx.data(),
-                          p.my.data(),          p.mz.data(),
-                          p.inv_inertia.data(), rm.inertia.data(),
-                          p.wnx.data(),         p.wny.data(),
-                          p.wnz.data(),         state_.qw.data(),
-                          state_.qx.data(),     state_.qy.data(),
-                          state_.qz.data(),     dt,
-                          1.0 - 0.5 * c * dt,   1.0 / (1.0 + 0.5 * c * dt),
-                          rm.dimension == 2,    commit};
-  std::array<double, 3> sums;
-  switch (lane_set()) {
-    case LaneSet::avx512:
-      sums = rotation_run_avx512(loop, lo, hi);
-      break;
-    case LaneSet::avx:
-      sums = rotation_run_avx(loop, lo, hi);
-      break;
-    default:
-      sums = rotation_run_sse2(loop, lo, hi);
-  }
-  p.block_rot_old2[blk] = sums[0];
-  p.block_rot_cross[blk] = sums[1];
-  p.block_rot_new2[blk] = sums[2];
-  if (commit) {
-    // The frames of the next bond loop (ParticleRun::frames_current), while q and x of these
-    // particles are in this core's cache.
-    const FrameWriter write_frame(state_, p.frame.data());
-    for (std::size_t i = lo; i < hi; ++i) write_frame(i);
-  }
-}
-
-void Simulation::track_displacement_block(std::size_t blk, std::size_t lo, std::size_t hi) {
-  ParticleRun& p = *prun_;
-  const double* px = state_.x.data();
-  const double* py = state_.y.data();
-  const double* pz = state_.z.data();
+  const double* px = state_->x.data();
+  const double* py = state_->y.data();
+  const double* pz = state_->z.data();
   const double* bx = p.build_x.data();
   const double* by = p.build_y.data();
   const double* bz = p.build_z.data();
@@ -1560,27 +1310,212 @@ void Simulation::track_displacement_block(std::size_t blk, std::size_t lo, std::
   p.block_moved2[blk] = moved2;
 }
 
-void Simulation::sum_rotation_blocks() {
-  ParticleRun& p = *prun_;
-  double old2 = 0.0, cross_sum = 0.0, new2 = 0.0;
-  for (std::size_t blk = 0; blk < p.block_rot_old2.size(); ++blk) {
-    old2 += p.block_rot_old2[blk];
-    cross_sum += p.block_rot_cross[blk];
-    new2 += p.block_rot_new2[blk];
-  }
-  p.rot_old2 = old2;
-  p.rot_cross = cross_sum;
-  p.rot_new2 = new2;
+BondedParticleForces::BondedParticleForces(const Network& net, const BondedParticleSpec& spec)
+    : net_(net), spec_(spec) {
+  inertia_.inertia = &spec_.inertia;
+  inertia_.planar = spec_.dimension == 2;
 }
 
-std::size_t Simulation::contact_candidates() const {
+BondedParticleForces::~BondedParticleForces() = default;
+
+CriticalStep BondedParticleForces::critical_step(double damping) const {
+  // Rotations and contacts stiffen the particle system beyond its bars: a safe bound
+  // (particle_omega_bound) instead of the bars' power iteration.
+  if (spec_.inertia.size() != net_.nodes.size()) {
+    throw std::invalid_argument("bonded-particle model: inertia does not match the node count");
+  }
+  CriticalStep cs;
+  cs.omega_max = particle_omega_bound(net_.bars.node_a, net_.bars.node_b, net_.bars.stiffness,
+                                      net_.bars.rest_length, net_.nodes.mass, spec_);
+  const double xi = damping / (2.0 * cs.omega_max);
+  cs.time_step = 2.0 / cs.omega_max * (std::sqrt(1.0 + xi * xi) - xi);
+  return cs;
+}
+
+void BondedParticleForces::bind(const IntegratorColumns& columns) {
+  col_ = columns;
+  state_ = columns.state;
+  slabs_.resize(net_.bars.slab_count() + 1);
+  setup_particles();
+  prun_->block_moved2.assign(columns.node_blocks, 0.0);
+}
+
+void BondedParticleForces::state_loaded() {
+  prun_->frames_current = false;  // the frames are of the state before
+  // The neighbour list is scratch: rebuilt at the loaded positions, springs taken by key.
+  if (spec_.contacts) rebuild_neighbours();
+}
+
+bool BondedParticleForces::prepare(std::string& message) {
+  if (!spec_.contacts) return true;
+  // The list holds every touching pair while no particle has moved half the skin (and no wall
+  // the rest of it) since it was built.
+  const double t = state_->time, dt = col_.dt;
+  const ParticleRun& p = *prun_;
+  const double moved2 = p.moved2;  // at the current positions (track_displacement_block)
+  double wall_moved = 0.0;
+  for (std::size_t w = 0; w < spec_.walls.size(); ++w) {
+    const RigidWall& wall = spec_.walls[w];
+    const double speed =
+        std::sqrt(wall.velocity[0] * wall.velocity[0] + wall.velocity[1] * wall.velocity[1] +
+                  wall.velocity[2] * wall.velocity[2]);
+    const double travel = wall_travel(wall, t);
+    wall_moved = std::max(wall_moved, speed * std::abs(travel - p.build_wall_travel[w]));
+  }
+  const double moved = std::sqrt(moved2);
+  if (2.0 * moved >= p.skin || moved + wall_moved >= p.skin) {
+    try {
+      rebuild_neighbours();
+    } catch (const std::invalid_argument& e) {
+      // The contact grid cannot hold the particles: they have spread over more than 1e7 cells
+      // along an axis, which only a state that has run away does (a wall or impactor far
+      // faster than any wave of the packing). A blow-up of the run, not a bug.
+      std::ostringstream msg;
+      msg << "blow-up at step " << state_->step << " (t = " << t << " s, dt = " << dt
+          << " s): the particles have spread too far for the contact search (" << e.what() << ")";
+      message = msg.str();
+      return false;
+    }
+  } else {
+    prun_->moved_since_build = std::max(p.moved_since_build, moved);
+  }
+  return true;
+}
+
+void BondedParticleForces::evaluate(bool energy, bool commit) {
+  if (commit) {
+    if (energy) {
+      bond_forces<true, true>();
+    } else {
+      bond_forces<false, true>();
+    }
+  } else {
+    bond_forces<true, false>();
+  }
+  contact_forces(energy, commit, col_.boundary_offset);
+  finish_particle_stress(commit);
+}
+
+void BondedParticleForces::add_boundary_work(double& work) const {
+  // Walls: ½(F_{n−1} + F_n)·(p_n − p_{n−1}), the force each exerts on the specimen, corrected
+  // for the contacts that closed or opened within the step, whose force is not linear in time
+  // over it (contact_forces).
+  const double t = state_->time, dt = col_.dt;
+  const std::vector<double>& before = state_->boundary_force;
+  const std::vector<double>& now = *col_.boundary_force_now;
+  std::size_t k = col_.boundary_offset;
+  for (const RigidWall& wall : spec_.walls) {
+    const double moved = wall_travel(wall, t) - wall_travel(wall, std::max(t - dt, 0.0));
+    for (int e = 0; e < 3; ++e) {
+      work += 0.5 * (before[k] + now[k]) * moved * wall.velocity[e];
+      ++k;
+    }
+  }
+  work += prun_->wall_switch_work;
+}
+
+double BondedParticleForces::dissipated_in_step() const {
+  return prun_->friction_step;
+}
+
+void BondedParticleForces::read_gauges(Reading& reading) const {
+  const double t = state_->time;
+  const std::vector<double>& now = *col_.boundary_force_now;
+  std::size_t kw = col_.boundary_offset;
+  for (std::size_t w = 0; w < spec_.walls.size(); ++w) {
+    const RigidWall& wall = spec_.walls[w];
+    const double* nrm = wall.normal.data();
+    reading.wall_force[w] = now[kw] * nrm[0] + now[kw + 1] * nrm[1] + now[kw + 2] * nrm[2];
+    kw += 3;
+    const double travel = wall_travel(wall, t);
+    reading.wall_displacement[w] = travel * (wall.velocity[0] * nrm[0] + wall.velocity[1] * nrm[1] +
+                                             wall.velocity[2] * nrm[2]);
+  }
+  if (prun_->has_impactor) {
+    // Along the launch direction: the force the impactor exerts on the specimen (minus the
+    // particles' force on it) and how far it has travelled.
+    const ParticleRun& p = *prun_;
+    const std::size_t w = spec_.walls.size(), s = p.impactor;
+    const auto& a = p.impactor_axis;
+    reading.wall_force[w] =
+        -(p.impactor_force[0] * a[0] + p.impactor_force[1] * a[1] + p.impactor_force[2] * a[2]);
+    reading.wall_displacement[w] = (state_->x[s] - p.impactor_start[0]) * a[0] +
+                                   (state_->y[s] - p.impactor_start[1]) * a[1] +
+                                   (state_->z[s] - p.impactor_start[2]) * a[2];
+  }
+}
+
+void BondedParticleForces::node_block_moved(std::size_t blk, std::size_t lo, std::size_t hi,
+                                            bool commit) {
+  if (!commit) return;
+  // The frames of the next bond loop (ParticleRun::frames_current), while q and x of these
+  // particles are in this core's cache.
+  const FrameWriter write_frame(*state_, prun_->frame.data());
+  for (std::size_t i = lo; i < hi; ++i) write_frame(i);
+  if (spec_.contacts) track_displacement_block(blk, lo, hi);
+}
+
+void BondedParticleForces::nodes_moved(bool commit) {
+  if (!commit) return;
+  ParticleRun& p = *prun_;
+  p.frames_current = true;
+  if (spec_.contacts) {
+    // A maximum: the same whatever the order of the blocks.
+    double moved2 = 0.0;
+    for (double m : p.block_moved2) moved2 = std::max(moved2, m);
+    p.moved2 = moved2;
+  }
+}
+
+// The thread owning most of each block's particles in the bond loop (ParticleRun::owned), so a
+// particle's data stays in one core's cache from one loop to the next.
+std::vector<std::size_t> BondedParticleForces::node_block_threads(std::size_t blocks,
+                                                                  std::size_t block_size,
+                                                                  int threads) {
+  ParticleRun& p = *prun_;
+  const std::size_t parts = static_cast<std::size_t>(threads);
+  if (p.partition_threads != threads) partition_bond_work(threads);
+  std::vector<std::size_t> count(blocks * parts, 0);
+  for (std::size_t u = 0; u < parts; ++u)
+    for (std::size_t k = p.owned_begin[u]; k < p.owned_begin[u + 1]; ++k)
+      ++count[(p.owned[k] / block_size) * parts + u];
+  std::vector<std::size_t> thread_of(blocks);
+  for (std::size_t blk = 0; blk < blocks; ++blk) {
+    const std::size_t* c = count.data() + blk * parts;
+    thread_of[blk] = static_cast<std::size_t>(std::max_element(c, c + parts) - c);
+  }
+  return thread_of;
+}
+
+void BondedParticleForces::add_energies(EnergyLedger& ledger) const {
+  slabs_.add_to(ledger);
+  const ParticleRun& p = *prun_;
+  ledger.elastic_shear = p.shear;
+  ledger.elastic_bending = p.bending;
+  ledger.elastic_twist = p.twist;
+  ledger.contact_elastic = p.contact_energy;
+  ledger.fracture_modes = p.modes;
+  ledger.fracture += p.modes;
+}
+
+const std::vector<std::uint8_t>& BondedParticleForces::bond_break_modes() const {
+  return prun_->break_mode;
+}
+
+std::size_t BondedParticleForces::contact_candidates() const {
   return prun_ ? prun_->contacts.size() : 0;
 }
-std::size_t Simulation::active_contacts() const {
+std::size_t BondedParticleForces::active_contacts() const {
   return prun_ ? prun_->active : 0;
 }
-std::size_t Simulation::neighbour_list_builds() const {
+std::size_t BondedParticleForces::neighbour_list_builds() const {
   return prun_ ? prun_->builds : 0;
 }
 
+const BondedParticleForces* bonded_particles(const Simulation& sim) {
+  return dynamic_cast<const BondedParticleForces*>(&sim.force_model());
+}
+BondedParticleForces* bonded_particles(Simulation& sim) {
+  return dynamic_cast<BondedParticleForces*>(&sim.force_model());
+}
 }  // namespace ldem

@@ -1,7 +1,8 @@
 #pragma once
-// Scratch and neighbour list of the particle part of a Simulation (internal to solver/: only
-// simulation.cpp and particle_dynamics.cpp include it).  Nothing here is state: a restart
-// rebuilds it from the State (particle_dynamics.hpp explains why the forces do not depend on it).
+// Scratch and neighbour list of the bonded-particle force model (internal to particles/: only
+// bonded_particle_forces.cpp and particle_stress.cpp include it).  Nothing here is state: a
+// restart rebuilds it from the State (bonded_particle_forces.hpp explains why the forces do not
+// depend on it).
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -23,12 +24,11 @@ struct ContactOutcome {
   std::array<double, 3> arm_i{}, arm_j{};        // contact point from the centres (virial) [m]
   double energy = 0.0, dissipated = 0.0;         // stored (normal + tangential), friction [J]
   // Wall contacts that close or open in this step: what the wall's trapezoidal work misses of
-  // the normal force's work (Simulation::contact_forces) [J].
+  // the normal force's work (BondedParticleForces::contact_forces) [J].
   double wall_switch_work = 0.0;
 };
 
 struct ParticleRun {
-  std::vector<double> inv_inertia;
   // The bond loop's per-particle blocks (one or two cache lines per bond end instead of one per
   // array): frame = kFrameStride per particle, row-major R(q_n) then x, y, z at t_n (gathered);
   // bond_load = kBondLoadStride per particle, the bonds' force then moment (scattered, then
@@ -37,16 +37,15 @@ struct ParticleRun {
   std::vector<double> frame;
   std::vector<double> bond_load;
   // The frames hold R(q) and x of the current state: written by the node loop as it moves the
-  // particles (Simulation::advance_rotation_block), so the bond loop starts at once; false until
-  // the first such step and after a restart, when the bond loop writes them itself.  bond_load
+  // particles (BondedParticleForces::node_block_moved), so the bond loop starts at once; false
+  // until the first such step and after a restart, when the bond loop writes them itself. bond_load
   // is zero between steps: the bond loop's gather clears each block once it has read it.
   bool frames_current = false;
-  std::vector<double> mx, my, mz;     // moments at t_n [N·m]
-  std::vector<double> wnx, wny, wnz;  // ω_{n+1/2}
   std::vector<double> n0x, n0y, n0z;  // unit reference direction of each bond
   std::vector<double> p0x, p0y, p0z;  // its twist reference normal_to(n0) (parallel_bond.hpp)
   std::vector<double> slab_shear, slab_bending, slab_twist, slab_modes;  // per slab
   std::vector<std::pair<std::uint64_t, std::uint32_t>> bond_of_pair;     // sorted by key
+  std::vector<std::uint8_t> break_mode;   // per bond: BondBreak of its break in this process
   std::vector<ParticleContact> contacts;  // sorted by key, aligned with State::contact_key
   // The candidates contact_forces evaluates: the indices (in key order) of `contacts` that are
   // not joined by an intact bond.  An intact bond's pair is skipped anyway, and in a bonded
@@ -62,28 +61,28 @@ struct ParticleRun {
   static constexpr std::uint8_t kApart = 0, kTouching = 1, kOpened = 2;
   std::vector<std::uint8_t> touching;
   std::vector<ContactOutcome> outcome;  // per live candidate, where touching
-  // The bond loop's work per thread, for `partition_threads` threads (Simulation::
+  // The bond loop's work per thread, for `partition_threads` threads (BondedParticleForces::
   // partition_bond_work): slabs [slab_split[c][t], slab_split[c][t+1]) of colour c (the c-th,
   // (c+2)-th … slab counted from 0) go to thread t, contiguous and about equal in bonds, and
   // the particles owned[owned_begin[t] … owned_begin[t+1]) are the ones whose lowest slab is
   // thread t's: t reads back their loads (and writes their frames when they are not current),
-  // and the node loop gives their blocks to t (Simulation::assign_node_blocks), so a particle's
-  // blocks stay in the cache of the core that uses them (dynamic slabs and static particle
-  // blocks made the frame copy 4× dearer on two threads than on one).
+  // and the node loop gives their blocks to t (BondedParticleForces::node_block_threads), so a
+  // particle's blocks stay in the cache of the core that uses them (dynamic slabs and static
+  // particle blocks made the frame copy 4× dearer on two threads than on one).
   int partition_threads = 0;
   std::array<std::vector<std::size_t>, 2> slab_split;
   std::vector<std::uint32_t> owned;
   std::vector<std::size_t> owned_begin;
   std::vector<double> build_x, build_y, build_z;  // positions at the last list build
   // The largest displacement of any particle from its build position seen at any step since
-  // the build (Simulation::advance's skin check), and per candidate (aligned with `contacts`)
+  // the build (BondedParticleForces::prepare), and per candidate (aligned with `contacts`)
   // its gap at the build less a margin, or −∞: a pair whose gap exceeds twice that displacement
   // has not touched since the build, so contact_forces skips it (see there).
   double moved_since_build = 0.0;
   std::vector<double> screen_gap;
   // max_i |x_i − build_i|² at the current positions: 0 at a build, then taken per block of the
-  // node loop as it moves the particles (Simulation::track_displacement_block), so the skin
-  // check reads no positions of its own.
+  // node loop as it moves the particles (BondedParticleForces::track_displacement_block), so the
+  // skin check reads no positions of its own.
   double moved2 = 0.0;
   std::vector<double> block_moved2;
   std::vector<double> build_wall_travel;  // ∫ramp of each wall at the last build
@@ -91,14 +90,10 @@ struct ParticleRun {
   std::size_t builds = 0, active = 0;
   // Of the last force evaluation: contact energy, the friction work of this step's increment and
   // the correction of the walls' work over [t_{n−1}, t_n] for contacts that closed or opened in
-  // it (contact_forces); rotational velocity products Σ I|ω−|², Σ I ω−·ω+, Σ I|ω+|².
+  // it (contact_forces).
   double contact_energy = 0.0, friction_step = 0.0, wall_switch_work = 0.0;
-  double rot_old2 = 0.0, rot_cross = 0.0, rot_new2 = 0.0;
-  // The same products per block of the node loop (Simulation::advance_rotation_block), summed
-  // in block order: the same bits whatever the thread count.
-  std::vector<double> block_rot_old2, block_rot_cross, block_rot_new2;
   double shear = 0.0, bending = 0.0, twist = 0.0, modes = 0.0;
-  // The sphere impactor (RotationalModel::impactor): its node (n − 1, or n when there is none),
+  // The sphere impactor (BondedParticleSpec::impactor): its node (n − 1, or n when there is none),
   // the contact force the particles exert on it at the last evaluation, its start position and
   // the unit direction of its launch velocity (the reading's axis).
   std::uint32_t impactor = 0;

@@ -1,6 +1,6 @@
 // The virial stress of each particle and the stress criterion of the GranOO refractory study
-// (particle_stress.hpp): member functions of Simulation, kept apart from the bond and contact loops
-// that accumulate the sums (particle_dynamics.cpp).
+// (particle_stress.hpp): member functions of BondedParticleForces, kept apart from the bond and
+// contact loops that accumulate the sums (bonded_particle_forces.cpp).
 #include "particle_stress.hpp"
 
 #include <cmath>
@@ -8,19 +8,19 @@
 #include <stdexcept>
 
 #include "../constitutive/parallel_bond.hpp"
+#include "bonded_particle_forces.hpp"
 #include "particle_run.hpp"
-#include "simulation.hpp"
 
 namespace ldem {
 
-void Simulation::setup_particle_stress() {
-  const RotationalModel& rm = *rot_;
+void BondedParticleForces::setup_particle_stress() {
+  const BondedParticleSpec& rm = spec_;
   ParticleRun& p = *prun_;
   const std::size_t n = net_.nodes.size();
   const double phi = rm.stress_solid_fraction > 0.0 ? rm.stress_solid_fraction : 1.0;
   if (!(phi <= 1.0)) {
     throw std::invalid_argument(
-        "rotational model: the solid fraction of the stress volume must "
+        "bonded-particle model: the solid fraction of the stress volume must "
         "lie in (0, 1]");
   }
   if (rm.failure.enabled &&
@@ -48,10 +48,10 @@ void Simulation::setup_particle_stress() {
 // normal part is marked broken, so what it stored goes to the work-based fracture term (work
 // done on the bar − stored energy).  Serial, in particle and
 // then bond order: the same for any thread count.
-void Simulation::finish_particle_stress(bool commit) {
+void BondedParticleForces::finish_particle_stress(bool commit) {
   ParticleRun& p = *prun_;
   if (!p.stress_on) return;
-  const RotationalModel& rm = *rot_;
+  const BondedParticleSpec& rm = spec_;
   const std::size_t n = net_.nodes.size();
   double* s = p.stress.data();
   for (std::size_t i = 0; i < n; ++i) {
@@ -66,15 +66,15 @@ void Simulation::finish_particle_stress(bool commit) {
   }
   if (!any) return;
   const Bars& bars = net_.bars;
-  double* emax = state_.max_strain.data();
+  double* emax = state_->max_strain.data();
   const double* er = bars.ultimate_strain.data();
   for (std::size_t b = 0; b < bars.size(); ++b) {
     const std::uint32_t a = bars.node_a[b], c = bars.node_b[b];
     if (emax[b] >= er[b] || (p.failed[a] == 0 && p.failed[c] == 0)) continue;
     // The bond's mode energies at t_n, as the bond loop computed them.
     BondPose pose;
-    pose.separation = {state_.x[c] - state_.x[a], state_.y[c] - state_.y[a],
-                       state_.z[c] - state_.z[a]};
+    pose.separation = {state_->x[c] - state_->x[a], state_->y[c] - state_->y[a],
+                       state_->z[c] - state_->z[a]};
     pose.reference_direction = {p.n0x[b], p.n0y[b], p.n0z[b]};
     const auto frame_a = p.frame.begin() + ParticleRun::kFrameStride * a;
     const auto frame_c = p.frame.begin() + ParticleRun::kFrameStride * c;
@@ -104,25 +104,26 @@ void Simulation::finish_particle_stress(bool commit) {
       }
       released -= law.normal_energy(overlap);
     }
-    state_.bond_dissipation[b] += released;
+    state_->bond_dissipation[b] += released;
     emax[b] = er[b];
-    state_.break_time[b] = state_.time;
+    state_->break_time[b] = state_->time;
+    p.break_mode[b] = static_cast<std::uint8_t>(BondBreak::stress);
     ++p.stress_broken;
     ++p.bond_breaks;
   }
 }
 
-void Simulation::request_particle_stress(bool on) {
+void BondedParticleForces::request_particle_stress(bool on) {
   if (!prun_) return;
-  prun_->stress_on = on || rot_->failure.enabled;
+  prun_->stress_on = on || spec_.failure.enabled;
 }
 
-const std::vector<double>& Simulation::particle_stress() const {
+const std::vector<double>& BondedParticleForces::particle_stress() const {
   static const std::vector<double> none;
   return prun_ ? prun_->stress : none;
 }
 
-std::size_t Simulation::stress_broken_bonds() const {
+std::size_t BondedParticleForces::stress_broken_bonds() const {
   return prun_ ? prun_->stress_broken : 0;
 }
 

@@ -15,7 +15,7 @@
 //   bond (intact):   the midpoint of the centres, r_ic = ±(x_j − x_i)/2 (André et al. 2013 take
 //                    half the branch vector);
 //   contact:         the middle of the overlap, r_ic = (r_i − δ/2) n, the lever arm the solver
-//                    uses for the contact's moment (particle_dynamics.cpp);
+//                    uses for the contact's moment (bonded_particle_forces.cpp);
 //   wall:            the foot of the centre on the wall, r_ic = −s n_wall;
 // v_i the particle's volume ((4/3)π r³, or π r² t for a disc of thickness t) and φ the packing's
 // solid fraction, so that Σ_i V_i is the specimen's volume.  Tension is positive.  The
