@@ -4,13 +4,15 @@ project(ldem VERSION 0.1.0 LANGUAGES C CXX)
 # ldem: lattice discrete element method for dynamic fracture.
 # Layering (each folder one job; a folder may include headers of the folders in brackets and of
 # what they depend on, never of a layer above it; tests/layering/check_layering.py checks every
-# #include against this list, as the ctest layering/includes, and lists today's known debts):
+# #include against this list, as the ctest layering/includes; it lists no known debts):
 #   constitutive  <- bar laws and material fields (depends on nothing of ldem)
 #   network       <- nodes + bars as structure of arrays (constitutive: a bar's state is its law's)
 #   fracture      <- crack post-processing on a plain description of nodes and bars (nothing of ldem)
 #   lattice       <- the cubic-module front end: geometry -> network (network, constitutive)
-#   particles     <- the bonded-particle front end: packings, bonds -> network (network, constitutive)
-#   solver        <- integrator, time step, boundary conditions, energy ledger (network, constitutive)
+#   solver        <- the integrator and its force-model interface, the lattice bar model, time step,
+#                    boundary conditions, energy ledger, quasi-static solver (network, constitutive)
+#   particles     <- the bonded-particle front end (packings, bonds -> network) and its force model
+#                    (solver, network, constitutive)
 #   io            <- case files, HDF5/XDMF/CSV writers, checkpoints (all of the above)
 #   driver        <- case -> model -> simulation, the run loop and its observers (io)
 #   app           <- the `ldem` command line (driver)
@@ -90,10 +92,8 @@ add_subdirectory(constitutive)
 add_subdirectory(network)
 add_subdirectory(fracture)
 add_subdirectory(lattice)
-if(EXISTS ${PROJECT_SOURCE_DIR}/particles/CMakeLists.txt)
-  add_subdirectory(particles)
-endif()
 add_subdirectory(solver)
+add_subdirectory(particles)
 add_subdirectory(io)
 add_subdirectory(driver)
 add_subdirectory(app)

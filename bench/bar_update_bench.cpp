@@ -4,12 +4,13 @@
 //   bar_update_bench [--modules NX NY NZ] [--steps S] [--record-every N] [--repeat R]
 //                    [--prestrain P] [--threads 1|2] [--experiment] [--compressive C]
 //
-// The model: a box of NX × NY × NZ cubic modules (Lc = 50 µm) of the PMMA of tests/test_models.hpp,
-// under slow uniaxial tension along x.  The block starts pre-strained to P·ε_p along x (with the
-// lattice's Poisson contraction across), moving with the matching homogeneous strain rate; the
-// x_min and x_max faces get prescribed x velocities ∓ rate·Lx/2.  Every bar is then loaded from
-// step 0 (axial bars and diagonals in tension, transverse bars in compression), and no bar reaches
-// its peak strain during the benchmark: this times the intact bar law, the common case of a run.
+// The model: a box of NX × NY × NZ cubic modules (Lc = 50 µm) of the PMMA of
+// lattice/sample_blocks.hpp, under slow uniaxial tension along x.  The block starts pre-strained to
+// P·ε_p along x (with the lattice's Poisson contraction across), moving with the matching
+// homogeneous strain rate; the x_min and x_max faces get prescribed x velocities ∓ rate·Lx/2. Every
+// bar is then loaded from step 0 (axial bars and diagonals in tension, transverse bars in
+// compression), and no bar reaches its peak strain during the benchmark: this times the intact bar
+// law, the common case of a run.
 //
 // Defaults: 100 × 100 × 70 modules (9.82 M bars, 1.42 M nodes), 100 steps per timed run, N = 100,
 // 2 runs per thread count; about 1.5 minutes on 2 cores.  See bench/README.md.
@@ -47,9 +48,9 @@
 #include <vector>
 
 #include "lattice/cubic_lattice.hpp"
+#include "lattice/sample_blocks.hpp"
 #include "solver/simulation.hpp"
 #include "solver/time_step.hpp"
-#include "tests/test_models.hpp"
 
 namespace {
 
@@ -958,16 +959,17 @@ void run(ldem::Simulation& sim, const ldem::State& start, const double real_step
 
 int main(int argc, char** argv) {
   const Options opt = parse(argc, argv);
-  ldem::MaterialSpec mat = ldem::test::pmma();
+  ldem::MaterialSpec mat = ldem::samples::pmma();
   if (opt.compressive > 0.0) {
     // Crushing at c·ε_p with g = c² (the compressive branch as ductile as the tensile one).
     mat.compressive_strength_ratio = opt.compressive;
     mat.compressive_fracture_energy_ratio = opt.compressive * opt.compressive;
   }
-  const ldem::LatticeSpec spec = ldem::test::box(opt.modules[0], opt.modules[1], opt.modules[2]);
+  const ldem::LatticeSpec spec = ldem::samples::box(opt.modules[0], opt.modules[1], opt.modules[2]);
 
   fmt::print(
-      "ldem bar_update_bench: {} x {} x {} modules, Lc = {:g} m, PMMA (tests/test_models.hpp)\n",
+      "ldem bar_update_bench: {} x {} x {} modules, Lc = {:g} m, PMMA "
+      "(lattice/sample_blocks.hpp)\n",
       opt.modules[0], opt.modules[1], opt.modules[2], spec.spacing);
   fmt::print("OpenMP max threads {}, processors {}, load average {}\n", omp_get_max_threads(),
              omp_get_num_procs(), load_average());

@@ -1,26 +1,9 @@
 #pragma once
-// Small model builders shared by the tests: a PMMA-like material (Table 1 of Kosteski et al.,
-// docs/theory.md §2) and lattice specs.
-#include "../constitutive/material_field.hpp"
-#include "../lattice/cubic_lattice.hpp"
+// The tests' model builders: the sample lattice blocks (lattice/sample_blocks.hpp), which the
+// benchmarks use too.
+#include "../lattice/sample_blocks.hpp"
 
 namespace ldem::test {
-
-inline MaterialSpec pmma(double poisson = 0.25) {
-  MaterialSpec m;
-  m.young_modulus = FieldSpec::constant_value(3.24e9);
-  m.poisson_ratio = poisson;
-  m.density = FieldSpec::constant_value(1190.0);
-  m.fracture_energy = FieldSpec::constant_value(352.3);
-  m.peak_strain = FieldSpec::constant_value(0.025);
-  return m;
-}
-
-inline LatticeSpec box(int nx, int ny, int nz, double spacing = 5e-5) {
-  LatticeSpec l;
-  l.spacing = spacing;
-  l.modules = {nx, ny, nz};
-  return l;
-}
-
+using samples::box;
+using samples::pmma;
 }  // namespace ldem::test

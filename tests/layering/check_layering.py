@@ -34,12 +34,8 @@ DEPENDS = {
     "tests": ["driver"],
 }
 
-# Violations that exist today, each a debt to pay (this list must become empty): (including file, included file).
-KNOWN_DEBTS = {
-    # The bar-update benchmark builds its block with the tests' model helpers (tests/test_models.hpp): a
-    # helper both use belongs to a layer below both (e.g. lattice/ or driver/), not to the tests.
-    ("bench/bar_update_bench.cpp", "tests/test_models.hpp"),
-}
+# Violations that exist today, each a debt to pay (this list must stay empty): (including file, included file).
+KNOWN_DEBTS = set()
 
 # Headers the build writes (configure_file), not in the source tree: the including file and the header's name.
 GENERATED = {("app/main.cpp", "default_case.hpp")}
