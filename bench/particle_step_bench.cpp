@@ -1,4 +1,4 @@
-// particle_step_bench: per-step wall time of the bonded-particle step (solver/particle_dynamics)
+// particle_step_bench: per-step wall time of the bonded-particle step (particles/bonded_particle_forces)
 // on one specimen that ESyS-Particle reads too (bench/esys/README.md).
 //
 //   particle_step_bench make DIR [--particles-side S] [--tolerance T] [--seed N] [--order O]
