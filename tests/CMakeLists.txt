@@ -44,6 +44,9 @@ add_test(NAME validation/ladder
                  $<TARGET_FILE:ldem>)
 set_tests_properties(validation/ladder PROPERTIES LABELS slow TIMEOUT 300)
 
+# The ladder's fracture-mechanics rungs (cases/08-10), one ctest each.
+add_subdirectory(cases)
+
 # The Zhang-Paulino benchmark, short version (case 1 only): the run completes, its ledger closes,
 # and the fracture post-processing reports a branch (run_validation.py prints the comparison).
 add_test(NAME validation/zhang_paulino_quick

@@ -1,0 +1,11 @@
+# The fracture-mechanics rungs of the teaching ladder (cases/08-10): each runs its case (a short
+# series of quasi-static runs) and checks it against its closed form (the check scripts say which,
+# and why each tolerance is what it is).  Label "slow": they run ldem for 20-90 s each on a busy
+# 2-core machine, and the Release ldem, so they stay out of the quick tier and the sanitizer run.
+# The full series (validation/ladder/README.md) come from validation/ladder/write_readme.py.
+set(LDEM_LADDER_RUNGS 08_griffith_plate 09_energy_release_rate 10_size_effect)
+foreach(rung ${LDEM_LADDER_RUNGS})
+  add_test(NAME cases/${rung}
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/cases/${rung}/check.py $<TARGET_FILE:ldem>)
+  set_tests_properties(cases/${rung} PROPERTIES LABELS slow TIMEOUT 300)
+endforeach()
