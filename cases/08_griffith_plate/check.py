@@ -169,7 +169,22 @@ def main():
         with open(args.markdown, "w") as f:
             f.write(f"K_Ic = √(E′·G_f) = {K_IC / 1e6:.4f} MPa·√m (E′ = {E_PRIME / 1e9:.4g} GPa), "
                     f"f_t = E·ε_p = {F_T / 1e6:.0f} MPa, l_ch = {L_CH * 1e3:.4f} mm.\n\n")
-            f.write(fm.markdown_table(head, rows) + "\n\n" + checks.markdown() + "\n")
+            f.write(fm.markdown_table(head, rows) + "\n\n")
+            for lc in sorted({r["lc"] for r in res}, reverse=True):
+                # Cracks at least l_ch long in the plate of height 2b and at most half its width.
+                plain = [r for r in res if r["lc"] == lc and r["h"] == 2 * r["b"]
+                         and r["steps"] == (30 if lc == 2.5e-5 else 40)]
+                long = [r["sigma_c"] / r["lefm"] for r in plain
+                        if r["a"] * lc >= L_CH and r["a"] <= r["b"] / 2]
+                short = [(r["a"], r["sigma_c"] / r["lefm"]) for r in plain if r["a"] * lc < L_CH]
+                if long:
+                    f.write(f"On Lc = {lc * 1e6:g} µm (l_ch = {L_CH / lc:.2f}·Lc) the cracks with "
+                            f"l_ch ≤ a ≤ b/2 carry {min(long):.3f}–{max(long):.3f} of LEFM "
+                            f"(K_eff² = {min(long) ** 2:.2f}–{max(long) ** 2:.2f}·E′·G_f)")
+                    f.write("; shorter: " + ", ".join(f"a = {a}·Lc {q:.3f}" for a, q in short)
+                            if short else "")
+                    f.write(".\n")
+            f.write("\n" + checks.markdown() + "\n")
     return status
 
 

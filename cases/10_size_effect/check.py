@@ -153,13 +153,13 @@ def main():
     # The law fits: Bažant's regression (f_t/sigma_N)² = A + C·D is a straight line.  Bound r² ≥
     # 0.98: the law is the first two terms of the asymptotic expansion in D_0/D (Bažant & Planas
     # 1998), and the next term bends the line by a few % of its range over a range of 4-8 in D
-    # (measured 0.999 on D = 6-24 Lc at l_ch = 9.8 Lc).
+    # (measured 0.9985 on D = 4-16 Lc, 0.9978 on D = 4-32 Lc).
     checks.rows.append(("Bažant regression r² (concrete)", f"{c['r2']:.4f}", "1", "-", ">= 0.98",
                         c["r2"] >= 0.98))
     # Below LEFM at every size: with a process zone the notched beam carries less than LEFM with
     # the same G_f and approaches it from below as D grows (the equivalent crack a0 + c_f is
     # longer than the notch; Bažant & Planas 1998).  One-sided, no tolerance beyond it (measured
-    # 0.62-0.78 of LEFM on D = 16-32 Lc; the small beams lie below f_t, far below LEFM).
+    # 0.46-0.78 of LEFM on D = 4-32 Lc).
     young, gf, eps_p, _, lc, _ = MATERIALS["concrete"]
     e_prime, g = fm.plane_strain_modulus(young, NU), fm.bend_g(ALPHA0)
     lefm = np.sqrt(e_prime * gf / (g * c["sizes"]))
@@ -172,7 +172,7 @@ def main():
     # process zone is tougher than G_f (cases/08: 1.56·G_f at l_ch = 3.5·Lc; --full shows the
     # same here for PMMA on Lc = 50 µm).  Bound G_f + 5 %: each peak is read to ~1 % (the load
     # rises by <1 % a step near the peak), 2 % on sigma_N², and the slope of a factor-2 pair
-    # doubles it (measured 0.91 on D = 16-32 Lc, 0.80 on D = 8-16 Lc).
+    # doubles it (measured 0.90 on D = 16-32 Lc, 0.80 on D = 8-16 Lc).
     inv = 1.0 / c["sig"][-2:] ** 2
     g_local = g / (e_prime * (inv[1] - inv[0]) / (c["sizes"][-1] - c["sizes"][-2]))
     checks.rows.append(("apparent G_f of the two largest beams / G_f (concrete)",
@@ -181,7 +181,19 @@ def main():
     if args.markdown:
         with open(args.markdown, "w") as f:
             f.write(fm.markdown_table(head, rows) + "\n\n" + fm.markdown_table(fit_head, fit_rows)
-                    + "\n\n" + checks.markdown() + "\n")
+                    + "\n\n")
+            for m, fit in fits.items():
+                young, gf, _, _, lc, _ = MATERIALS[m]
+                lefm = np.sqrt(fm.plane_strain_modulus(young, NU) * gf / (fm.bend_g(ALPHA0)
+                                                                          * fit["sizes"]))
+                q = fit["sig"] / lefm
+                f.write(f"{m} on Lc = {lc * 1e3:g} mm (l_ch = {fit['l_ch'] / lc:.1f}·Lc): "
+                        f"σ_N/LEFM = {q.min():.3f}–{q.max():.3f} over D = "
+                        f"{fit['sizes'][0] / lc:.0f}–{fit['sizes'][-1] / lc:.0f}·Lc "
+                        f"({'all below' if q.max() < 1 else 'not all below'} LEFM); "
+                        f"D_0 = {fit['d0'] / fit['l_ch']:.3f}·l_ch; the size-effect method's G_f "
+                        f"= {fit['gf_fit'] / gf:.3f}·G_f.\n")
+            f.write("\n" + checks.markdown() + "\n")
     return status
 
 

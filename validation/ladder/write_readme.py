@@ -11,6 +11,7 @@ a rung fails (the README is written all the same, with the FAIL rows).
 
 import argparse
 import os
+import textwrap
 import subprocess
 import sys
 import tempfile
@@ -62,6 +63,25 @@ Two checks live here:
 """
 
 
+FINDINGS = """## What the rungs show about the lattice
+
+The figures are in the tables above; in words:
+
+- Resolved (l_ch = 7·Lc), the lattice fractures as LEFM says with K_Ic = √(E′·G_f): the critical
+  stress of cracks longer than l_ch follows a^(−1/2) with the Feddersen/Tada width factor, and
+  shorter cracks fall below LEFM towards f_t (the process zone).
+- Coarse (l_ch = 3.5·Lc: PMMA on Lc = 50 µm, k_r = 2.4), the lattice is tougher than its bars'
+  G_f: its cracks and notched beams carry more than LEFM allows (step 8's K_eff/K_Ic and step
+  10's σ_N/LEFM and size-effect G_f). Crack-tip problems need l_ch resolved by several modules
+  (l_ch/Lc = 1.44·k_r, docs/theory.md §10).
+- During growth Irwin's K²/E′ is G_f, while the ledger's (dW − dU)/dA is higher: it also pays the
+  bars that soften around the tip without breaking (the process zone and its wake).
+- Bažant's law fits the notched beams; its transition size D_0 is a fraction of l_ch on both
+  lattices. Over a size range ending below l_ch the size-effect method's G_f falls short of the
+  bars' G_f: the largest beam is still far from the LEFM asymptote.
+"""
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("ldem")
@@ -86,10 +106,12 @@ def main():
         wall = time.monotonic() - t0
         status = status or rc
         shown = " ".join(["/usr/bin/python3", f"cases/{rung}/check.py", "build/app/ldem"] + extra)
-        parts.append(f"## {title}\n\n{text}\n\n`{shown}` ({wall / 60:.0f} min, exit {rc}):\n")
+        took = f"{wall:.0f} s" if wall < 120 else f"{wall / 60:.0f} min"
+        parts.append(f"## {title}\n\n{textwrap.fill(text, 100)}\n\n`{shown}` ({took}, exit {rc}):\n")
         if os.path.exists(md):
             with open(md) as f:
                 parts.append(f.read())
+    parts.append(FINDINGS)
     with open(os.path.join(HERE, "README.md"), "w") as f:
         f.write("\n".join(parts))
     print(f"wrote {os.path.join(HERE, 'README.md')}")
