@@ -132,10 +132,10 @@ def main():
     # strength is LEFM's.  Tolerance 5 %: Tada's F is exact to 0.1 %; the plate's finite height
     # (half-height = b, fixed grips, where Tada's F assumes an infinite strip) and the sampling of
     # the peak by 30 steps (the load rises 5 % a step before the first bars soften, much less near
-    # the peak) are measured by --full at under 2 % each (h = 128: the peak moves by the
-    # "height" row; 60 steps: the "steps" row); a process zone of a fraction of l_ch ahead of a
-    # crack 2.3·l_ch long would lower sigma_c by a few % (Bažant's equivalent crack a + c_f).
-    # Measured -0.9 %.
+    # the peak) are measured by --full (its "height" and "steps" rows: doubling the height moves
+    # the peak by -1.4 %, doubling the steps by +0.2 %); a process zone of a fraction of l_ch
+    # ahead of a crack 2.3·l_ch long would lower sigma_c by a few % (Bažant's equivalent crack
+    # a + c_f).  Measured -0.9 %.
     checks.rel("sigma_c(a = 16 Lc) / LEFM", long_crack["sigma_c"], long_crack["lefm"], 0.05)
     # sigma_c ∝ a^(-1/2): the exponent of sigma_c·F(a/b) between a = 8 and 16 Lc (a/l_ch 1.15 and
     # 2.3).  Tolerance 0.05: two peaks each within the 2 % sampling and height errors above move the
@@ -157,6 +157,8 @@ def main():
                         f"{eh / short['lefm']:.3f} to 0.97", "-", "range",
                         eh / short["lefm"] <= ratio <= 0.97))
     if args.full:
+        # The error budget of the long-crack row: the finite height and the peak's sampling must
+        # each stay within the 2 % it allows them (twice the height, twice the steps).
         tall = find(2.5e-5, 16, h=128)
         checks.rel("height: sigma_c(h = 128) / sigma_c(h = 64), a = 16", tall["sigma_c"],
                    long_crack["sigma_c"], 0.02)
@@ -180,7 +182,7 @@ def main():
                 if long:
                     f.write(f"On Lc = {lc * 1e6:g} µm (l_ch = {L_CH / lc:.2f}·Lc) the cracks with "
                             f"l_ch ≤ a ≤ b/2 carry {min(long):.3f}–{max(long):.3f} of LEFM "
-                            f"(K_eff² = {min(long) ** 2:.2f}–{max(long) ** 2:.2f}·E′·G_f)")
+                            f"(K_eff² = {min(long) ** 2:.3f}–{max(long) ** 2:.3f}·E′·G_f)")
                     f.write("; shorter: " + ", ".join(f"a = {a}·Lc {q:.3f}" for a, q in short)
                             if short else "")
                     f.write(".\n")
