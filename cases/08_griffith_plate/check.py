@@ -45,9 +45,13 @@ def plate_sets(lc, b, h, a, steps, cmod_factor):
     y_notch = (h / 2 + 0.25) * lc
     y_up, y_low = (h / 2 + 1) * lc, (h / 2) * lc
     # Final opening: cmod_factor times the LEFM opening at the centre of a Griffith crack at
-    # sigma_c, 4·sigma_c·a/E' = 4·sqrt(G_f·a/(pi·E')) (Tada p. 5.1), plus a margin for the process
-    # zone; the check refuses a run whose largest load is at its last step.
-    cmod = cmod_factor * 4.0 * math.sqrt(GF * a * lc / (math.pi * E_PRIME)) + 0.04 * lc
+    # sigma_c, 4·sigma_c·a/E' = 4·sqrt(G_f·a/(pi·E')) (Tada p. 5.1), widened by the process zone
+    # (the peak's opening was measured at 1.05-1.30 times LEFM's for a = 16-2 Lc at l_ch = 7 Lc,
+    # about 1 + 0.1·l_ch/a).  The runs end a few steps after the peak: the steps of the crack's
+    # unstable growth after it cost most of a run's iterations.  The check refuses a run whose
+    # largest load is at its last step.
+    lefm_cmod = 4.0 * math.sqrt(GF * a * lc / (math.pi * E_PRIME))
+    cmod = cmod_factor * lefm_cmod * (1.0 + 0.1 * L_CH / (a * lc))
     return [f"lattice.spacing={lc}", f"lattice.modules=[{b},{h},1]",
             f"lattice.notch[0].from=[0.0,{y_notch}]", f"lattice.notch[0].to=[{a * lc},{y_notch}]",
             f"node_sets.mouth_upper.box={{min=[0.0,{y_up},0.0],max=[0.0,{y_up},{lc}]}}",
@@ -91,7 +95,7 @@ def main():
     work = os.path.abspath(args.out) if args.out else tempfile.mkdtemp(prefix="ldem_griffith_")
     os.makedirs(work, exist_ok=True)
 
-    fine = dict(lc=2.5e-5, b=32, h=64, steps=30, cmod=1.5)
+    fine = dict(lc=2.5e-5, b=32, h=64, steps=30, cmod=1.15)
     runs = [dict(fine, a=a) for a in (4, 8, 16)]
     if args.full:
         runs += [dict(fine, a=a) for a in (2, 6, 12, 20, 24)]
@@ -133,14 +137,14 @@ def main():
     # (half-height = b, fixed grips, where Tada's F assumes an infinite strip) and the sampling of
     # the peak by 30 steps (the load rises 5 % a step before the first bars soften, much less near
     # the peak) are measured by --full (its "height" and "steps" rows: doubling the height moves
-    # the peak by -1.4 %, doubling the steps by +0.2 %); a process zone of a fraction of l_ch
+    # the peak by +0.2 %, doubling the steps by +1.0 %); a process zone of a fraction of l_ch
     # ahead of a crack 2.3·l_ch long would lower sigma_c by a few % (Bažant's equivalent crack
-    # a + c_f).  Measured -0.9 %.
+    # a + c_f).  Measured -1.0 %.
     checks.rel("sigma_c(a = 16 Lc) / LEFM", long_crack["sigma_c"], long_crack["lefm"], 0.05)
     # sigma_c ∝ a^(-1/2): the exponent of sigma_c·F(a/b) between a = 8 and 16 Lc (a/l_ch 1.15 and
     # 2.3).  Tolerance 0.05: two peaks each within the 2 % sampling and height errors above move the
     # exponent of a factor-2 pair by at most ln(1.04/0.96)/ln 2 ≈ 0.1; half of that, because both
-    # errors move both peaks the same way (measured -0.496).
+    # errors move both peaks the same way (measured -0.483).
     pair = [find(2.5e-5, a) for a in (8, 16)]
     m, _ = fm.fit_power_law([r["a"] for r in pair],
                             [r["sigma_c"] * fm.centre_crack_factor(r["a"] / r["b"]) for r in pair])
@@ -148,7 +152,7 @@ def main():
     # Where LEFM stops holding: a crack half as long as l_ch (a = 4 Lc = 0.57 l_ch) carries less
     # than LEFM says (its process zone is as long as the crack; El Haddad's interpolation gives
     # 0.79·LEFM).  One-sided: below LEFM by more than the 3 % the long cracks agree to, and above
-    # the El Haddad estimate (measured 0.931).
+    # the El Haddad estimate (measured 0.926).
     short = find(2.5e-5, 4)
     a_m, b_m = short["a"] * short["lc"], short["b"] * short["lc"]
     eh = el_haddad(a_m, b_m)
