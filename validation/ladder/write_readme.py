@@ -111,6 +111,7 @@ def main():
         if os.path.exists(md):
             with open(md) as f:
                 parts.append(f.read())
+    shutil.rmtree(tables, ignore_errors=True)
     parts.append(FINDINGS)
     with open(os.path.join(HERE, "README.md"), "w") as f:
         f.write("\n".join(parts))
