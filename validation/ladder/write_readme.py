@@ -11,10 +11,11 @@ a rung fails (the README is written all the same, with the FAIL rows).
 
 import argparse
 import os
-import textwrap
+import shutil
 import subprocess
 import sys
 import tempfile
+import textwrap
 import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
