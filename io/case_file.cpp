@@ -1971,6 +1971,13 @@ CaseSpec build(const Context& c, const Value& root) {
   read_node_sets(top, spec);
   read_solver(top, spec);
   read_boundaries(top, spec);
+  // A face moved (or fixed) along its normal holds its nodes like a mirror plane: the lattice keeps
+  // the bulk strength of its diagonals (lattice/surface_calibration.hpp).
+  for (const MotionSpec& m : spec.motions)
+    for (std::size_t f = 0; f < kFaces.size(); ++f)
+      if (m.node_set == kFaces[f] && m.component == static_cast<int>(f / 2)) {
+        spec.lattice.held_faces.push_back({static_cast<int>(f / 2), static_cast<int>(f % 2)});
+      }
   read_forces(top, spec);
   read_output(top, spec);
   spec.resolved_toml = write_document(root);

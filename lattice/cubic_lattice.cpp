@@ -10,6 +10,7 @@
 
 #include "../constitutive/bar_calibration.hpp"
 #include "../constitutive/nayfeh_hefzy.hpp"
+#include "surface_calibration.hpp"
 
 namespace ldem {
 namespace {
@@ -129,6 +130,7 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
   const std::size_t corner_count = static_cast<std::size_t>(nx + 1) * (ny + 1) * (nz + 1);
   std::vector<std::uint32_t> corner_id(corner_count, kNoNode);
   std::vector<std::uint32_t> centre_id(static_cast<std::size_t>(nx) * ny * nz, kNoNode);
+  std::vector<char> on_free_surface;  // by node id; shorter than the node list: the rest 0
   auto corner_index = [&](int i, int j, int k) {
     return (static_cast<std::size_t>(i) * (ny + 1) + j) * (nz + 1) + k;
   };
@@ -150,6 +152,11 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
         const double px = o[0] + i * lc, py = o[1] + j * lc, pz = o[2] + k * lc;
         const double m = f.density.at(px, py, pz) * half_cell_mass_factor * shared / 8.0;
         corner_id[corner_index(i, j, k)] = net.nodes.add(px, py, pz, m);
+        // ---- free-surface calibration (surface_calibration.hpp): mark the node ----
+        if (corner_on_free_surface(i, j, k, spec, kept)) {
+          on_free_surface.resize(net.nodes.size(), 0);
+          on_free_surface.back() = 1;
+        }
       }
     if (i == nx) break;
     for (int j = 0; j < ny; ++j)
@@ -182,6 +189,7 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
   const NayfehHefzy nh = NayfehHefzy::from_poisson(mat.poisson_ratio);
   const double ca = fracture_area_coefficient();
   const double diag_ratio = nh.diagonal_factor() / nh.longitudinal_factor();
+  const double surface_diagonal_strength = free_surface_diagonal_strength_factor(nh);
   std::size_t snapback = 0;
   double worst_kr = std::numeric_limits<double>::infinity();
   // Compressive failure: bars whose crushing branch would snap back (ε_rc > ε_pc), and the
@@ -224,6 +232,12 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
     g.rest_length = length;
     g.fracture_area = weight * ca * lc * lc * (kind == BarKind::diagonal ? diag_ratio : 1.0);
     RochaBilinear law = calibrate_bar(m, g);
+    // ---- free-surface calibration (surface_calibration.hpp): a diagonal to a corner node on a
+    // free surface has the strength s·ε_p and the same fracture work, so that the node is not
+    // torn off its side of a crack plane.  Diagonals run centre (a) → corner (b).
+    if (kind == BarKind::diagonal && b < on_free_surface.size() && on_free_surface[b] != 0) {
+      scale_strength_keeping_fracture_work(law, surface_diagonal_strength);
+    }
     const double kr = ultimate_ratio(law);
     if (!(kr >= 1.0)) {
       ++snapback;

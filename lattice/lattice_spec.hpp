@@ -92,6 +92,10 @@ struct LatticeSpec {
   std::vector<CutoutSpec> cutouts;
   std::vector<NotchSpec> notches;
   std::vector<SymmetrySpec> symmetry;
+  // Faces whose normal displacement a boundary condition prescribes (io/case_file.cpp fills it
+  // from [[boundary]] on a face set along its normal): like a mirror plane, they hold their nodes
+  // normal to the face, so their diagonals keep the bulk strength (surface_calibration.hpp).
+  std::vector<SymmetrySpec> held_faces;
 };
 
 }  // namespace ldem
