@@ -216,9 +216,22 @@ def block_fracture(ldem, work, threads):
     # The crack plane's bars must dissipate G_f·A: 10% (the test's tolerance) covers bars of the
     # plane that soften without breaking (measured +0.3%).
     add("04", "crack-plane bars: dissipated / G_f A", diss[plane].sum() / gfa, 1.0, 0.10)
-    # The ledger also holds the bars next to the plane that the crack detaches: at least the
-    # plane's G_f·A (less 5%), at most plus every x-edge bar 2->3 of the tougher side, 2·c_A more
-    # (measured 1.199; tests/solver/dynamics_test.cpp: 1.14-1.21).
+    # No node of the crack plane is torn off its side: no bar breaks that does not cross the plane
+    # x = 3.25·Lc (the x-edge bars 2->3 and diagonals 2.5->3 that hold the corner-node plane
+    # x = 3·Lc; docs/theory.md §2, free-surface diagonals).  Before the free-surface calibration
+    # 11 broke, among them the x-edge bars 2->3 of the 8 corner nodes of the plane on the free
+    # faces and the mirror line.
+    broken = emax >= er
+    crossing = (x[conn[:, 0]] - 3.25 * LC) * (x[conn[:, 1]] - 3.25 * LC) < 0
+    off_plane = int(np.sum(broken & ~crossing & (kind != 4)))
+    rows.append(("04", "bars broken off the crack plane", str(off_plane), "0", "-", "-",
+                 off_plane == 0))
+    # The ledger also holds the bars next to the plane that soften without breaking and the
+    # scheme's own dissipation of bars that snap within a few steps (1-2% in a block with mirror
+    # planes only, whose bars dissipate exactly 1.000): at least the plane's G_f·A (less 5%), at
+    # most plus every x-edge bar 2->3 of the tougher side, 2·c_A more, the bound of the mechanism
+    # that no longer occurs (measured 1.069, the law's account 1.053; before the free-surface
+    # calibration 1.199).
     add_range("04", "ledger fracture / G_f A", summary(out)["energy"]["fracture"] / gfa, 0.95,
               1.0 + 2.0 * C_A)
     add_balance("04", out)
