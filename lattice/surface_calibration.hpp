@@ -58,8 +58,11 @@ bool corner_on_free_surface(int i, int j, int k, const LatticeSpec& spec, const 
           const int side = m[d] < 0 ? 0 : (m[d] >= n[d] ? 1 : -1);
           if (side < 0) continue;
           // A plane-strain face (out-of-plane displacement fixed) and a face moved along its
-          // normal hold their nodes like a mirror.
-          bool mirrored = spec.plane_strain && d == 2;
+          // normal hold their nodes like a mirror.  Across a single module layer every node of the
+          // body lies on the two faces: weakening their diagonals would weaken the whole body, not
+          // a surface layer, so those faces are left as they are (the trade-off, measured, is in
+          // docs/theory.md §2).
+          bool mirrored = (spec.plane_strain && d == 2) || n[d] == 1;
           for (const SymmetrySpec& s : spec.symmetry) mirrored |= s.axis == d && s.side == side;
           for (const SymmetrySpec& s : spec.held_faces) mirrored |= s.axis == d && s.side == side;
           // Reflect the slot into the box across a mirror; leave it outside (empty) otherwise.

@@ -69,6 +69,23 @@ TEST_CASE("diagonals to free-surface corners are weaker with the same rigidity a
       CHECK(net.bars.peak_strain[b] == Approx(free_face ? s * eps_p : eps_p).epsilon(1e-14));
     }
   }
+  SECTION("the faces of a single module layer are not a surface layer") {
+    // A plane-stress plate one module thick: every node is on the faces z_min, z_max, which are
+    // left as they are; only the diagonals to corners on its free x and y faces are weakened.
+    const LatticeModel m = build_cubic_lattice(test::box(3, 3, 1, lc), test::pmma());
+    const Network& net = m.network;
+    int weakened = 0;
+    for (std::size_t b = 0; b < net.bars.size(); ++b) {
+      if (net.bars.kind[b] != BarKind::diagonal) continue;
+      const std::uint32_t c = net.bars.node_b[b];
+      const bool edge =
+          on_boundary(net.nodes.x[c], 0.0, 3 * lc) || on_boundary(net.nodes.y[c], 0.0, 3 * lc);
+      CHECK(net.bars.peak_strain[b] == Approx(edge ? s * eps_p : eps_p).epsilon(1e-14));
+      weakened += edge;
+    }
+    // Corner modules: 3 of their 4 corner columns (2 nodes each) on x or y faces; side modules 2.
+    CHECK(weakened == 4 * 6 + 4 * 4);
+  }
   SECTION("a cut-out's wall is a free surface") {
     LatticeSpec spec = test::box(3, 3, 1, lc);
     spec.plane_strain = true;

@@ -98,21 +98,20 @@ CrackPlaneRun pull_apart(int ny, int nz, bool plane_strain,
 
 TEST_CASE("a crack plane across free faces and edges dissipates G_f per unit area",
           "[solver][fracture][slow]") {
-  // Bars of n × n free cross-sections (every crack node on a face or, for n = 1, on an edge line)
-  // and a plane-stress slab one module thick.  Before the free-surface calibration the corner
-  // nodes of the plane on the free faces slid inwards and broke their single x-edge bar 2→3 (and,
-  // on the edge lines, their diagonal to 2.5): 5.31, 1.86, 1.32 G_f·A (law) for n = 1, 2, 4 and
-  // 3.52 for the slab.  With it (measured): 1.0000, 1.0000, 1.021 and 1.0000.  The bound 3% is the
-  // target for any crack plane [docs/theory.md §2]; it covers the bars next to the plane that
-  // soften without breaking (n = 4: 2.1%).
+  // Bars of n × n free cross-sections (every crack node of the outer ring on a face, four on the
+  // edge lines).  Before the free-surface calibration the corner nodes of the plane on the free
+  // faces slid inwards and broke their single x-edge bar 2→3 (and, on the edge lines, their
+  // diagonal to 2.5): 1.86 and 1.32 G_f·A (law) for n = 2 and 4.  With it (measured): 1.0000 and
+  // 1.021.  The bound 3% is the target for any crack plane [docs/theory.md §2]; it covers the bars
+  // next to the plane that soften without breaking (n = 4: 2.1%).  A cross-section one module
+  // across is left uncalibrated (the whole body would be its surface layer; docs/theory.md §2).
   struct Geometry {
     const char* name;
     int ny, nz;
     bool plane_strain;
   };
   for (const Geometry& g :
-       {Geometry{"1x1 block", 1, 1, false}, Geometry{"2x2 block", 2, 2, false},
-        Geometry{"4x4 block", 4, 4, false}, Geometry{"slab 4x1, plane stress", 4, 1, false}}) {
+       {Geometry{"2x2 block", 2, 2, false}, Geometry{"4x4 block", 4, 4, false}}) {
     const CrackPlaneRun r = pull_apart(g.ny, g.nz, g.plane_strain, {});
     INFO(g.name << ": all bars " << r.total << ", crossing bars " << r.crossing
                 << ", broken off the plane " << r.broken_off_plane << ", in its node planes "
