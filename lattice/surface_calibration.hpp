@@ -8,16 +8,17 @@
 // softened, their inward pull lets the node slide inwards and rotate both sets of diagonals about
 // it at nearly constant length: the diagonals on the far side of the crack no longer hold it, and
 // its single x-edge bar (weight ½, or ¼ on an edge line) is all that keeps it on its side.  That
-// bar then breaks and the node goes with the other side (the +20 % of cases/04 at one free edge, up
-// to +450 % for a block one module across).  An interior node cannot slide (its diagonals pull in
+// bar then breaks and the node goes with the other side (the +20 % of cases/04 at one free edge,
+// +37 % for a free bar 4 × 4 modules across).  An interior node cannot slide (its diagonals pull in
 // opposite directions) and a node on a mirror plane or a plane-strain face is held normal to it.
 //
 // The node stays if its crack-plane diagonals cannot pull harder along the crack normal than its
 // edge bar can hold: n_d diagonals of rigidity EA_d at direction cosine 1/√3 against an edge bar of
 // weight w = n_d/4 (w = ½ with two diagonals, ¼ with one):
 //
-//     n_d·EA_d·s·ε_p/√3 ≤ (n_d/4)·EA_l·ε_p   ⇔   s ≤ √3·EA_l/(4·EA_d) = 3/(8δ)   (EA_d/EA_l =
-//     2δ/√3)
+//     n_d·EA_d·s·ε_p/√3 ≤ (n_d/4)·EA_l·ε_p   ⇔   s ≤ √3·EA_l/(4·EA_d) = 3/(8δ)
+//
+// (EA_d/EA_l = 2δ/√3)
 //
 // so the free-surface diagonals get ε_p·s with s = min(1, 3/(8δ)) (1/3 at ν = 0.25) and ε_r/s,
 // which keeps each bar's fracture work ½·EA·ε_p·ε_r·L = G_f·A_f, its rigidity and so every elastic
