@@ -189,7 +189,11 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
   const NayfehHefzy nh = NayfehHefzy::from_poisson(mat.poisson_ratio);
   const double ca = fracture_area_coefficient();
   const double diag_ratio = nh.diagonal_factor() / nh.longitudinal_factor();
-  const double surface_diagonal_strength = free_surface_diagonal_strength_factor(nh);
+  // With compressive failure the crushing limit follows each bar's ε_p (ε_pc = −c·ε_p, one c for
+  // the network), so a weaker free-surface diagonal would also crush at s times the bulk strain:
+  // the calibration is left out until the compressive limit can be set per bar.
+  const double surface_diagonal_strength =
+      mat.compressive_strength_ratio > 0.0 ? 1.0 : free_surface_diagonal_strength_factor(nh);
   std::size_t snapback = 0;
   double worst_kr = std::numeric_limits<double>::infinity();
   // Compressive failure: bars whose crushing branch would snap back (ε_rc > ε_pc), and the

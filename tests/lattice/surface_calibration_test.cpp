@@ -86,6 +86,16 @@ TEST_CASE("diagonals to free-surface corners are weaker with the same rigidity a
     // Corner modules: 3 of their 4 corner columns (2 nodes each) on x or y faces; side modules 2.
     CHECK(weakened == 4 * 6 + 4 * 4);
   }
+  SECTION("with compressive failure the diagonals keep the bulk strength") {
+    // ε_pc = −c·ε_p follows ε_p: a weaker surface diagonal would crush early too.
+    MaterialSpec mat = test::pmma();
+    mat.compressive_strength_ratio = 8.0;
+    mat.compressive_fracture_energy_ratio = 100.0;
+    const LatticeModel m = build_cubic_lattice(test::box(2, 2, 2, lc), mat);
+    for (std::size_t b = 0; b < m.network.bars.size(); ++b) {
+      CHECK(m.network.bars.peak_strain[b] == eps_p);
+    }
+  }
   SECTION("a cut-out's wall is a free surface") {
     LatticeSpec spec = test::box(3, 3, 1, lc);
     spec.plane_strain = true;
