@@ -22,7 +22,9 @@
 //
 // so the free-surface diagonals get ε_p·s with s = min(1, 3/(8δ)) (1/3 at ν = 0.25) and ε_r/s,
 // which keeps each bar's fracture work ½·EA·ε_p·ε_r·L = G_f·A_f, its rigidity and so every elastic
-// constant; k_r rises by 1/s², so no new bar can snap back.
+// constant; k_r rises by 1/s², so no new bar can snap back.  Left out: the faces of a single
+// module layer (the whole body would be their surface layer) and, in cubic_lattice.cpp, every face
+// when the bars crush (ε_pc = −c·ε_p would follow the weaker ε_p).
 #include <array>
 
 #include "../constitutive/nayfeh_hefzy.hpp"
