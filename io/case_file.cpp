@@ -1012,7 +1012,8 @@ void read_cutout(const TableReader& t, CutoutSpec& cut) {
 void read_lattice(const TableReader& top, CaseSpec& spec) {
   const TableReader t = top.required_table(
       "lattice", "a [lattice] table with spacing = Lc [m] and modules = [nx, ny, nz]");
-  t.allow({"spacing", "modules", "origin", "plane_strain", "cutout", "notch", "symmetry"});
+  t.allow({"spacing", "modules", "origin", "plane_strain", "cutout", "notch", "symmetry",
+           "free_surface_calibration"});
   LatticeSpec& lat = spec.lattice;
   lat.spacing = t.number("spacing", "the module size Lc [m]");
   require_positive(t, "spacing", lat.spacing, "the module size Lc [m]");
@@ -1052,6 +1053,7 @@ void read_lattice(const TableReader& top, CaseSpec& spec) {
     }
   }
   lat.plane_strain = t.boolean_or("plane_strain", false);
+  lat.free_surface_calibration = t.boolean_or("free_surface_calibration", false);
   if (lat.plane_strain && lat.modules[2] != 1) {
     t.fail("plane_strain",
            fmt::format("requires one module through the thickness: lattice.modules[2] must be 1, "

@@ -153,7 +153,7 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
         const double m = f.density.at(px, py, pz) * half_cell_mass_factor * shared / 8.0;
         corner_id[corner_index(i, j, k)] = net.nodes.add(px, py, pz, m);
         // ---- free-surface calibration (surface_calibration.hpp): mark the node ----
-        if (corner_on_free_surface(i, j, k, spec, kept)) {
+        if (spec.free_surface_calibration && corner_on_free_surface(i, j, k, spec, kept)) {
           on_free_surface.resize(net.nodes.size(), 0);
           on_free_surface.back() = 1;
         }
@@ -193,7 +193,9 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
   // the network), so a weaker free-surface diagonal would also crush at s times the bulk strain:
   // the calibration is left out until the compressive limit can be set per bar.
   const double surface_diagonal_strength =
-      mat.compressive_strength_ratio > 0.0 ? 1.0 : free_surface_diagonal_strength_factor(nh);
+      !spec.free_surface_calibration || mat.compressive_strength_ratio > 0.0
+          ? 1.0
+          : free_surface_diagonal_strength_factor(nh);
   std::size_t snapback = 0;
   double worst_kr = std::numeric_limits<double>::infinity();
   // Compressive failure: bars whose crushing branch would snap back (ε_rc > ε_pc), and the
@@ -239,7 +241,8 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
     // ---- free-surface calibration (surface_calibration.hpp): a diagonal to a corner node on a
     // free surface has the strength s·ε_p and the same fracture work, so that the node is not
     // torn off its side of a crack plane.  Diagonals run centre (a) → corner (b).
-    if (kind == BarKind::diagonal && b < on_free_surface.size() && on_free_surface[b] != 0) {
+    if (surface_diagonal_strength != 1.0 && kind == BarKind::diagonal &&
+        b < on_free_surface.size() && on_free_surface[b] != 0) {
       scale_strength_keeping_fracture_work(law, surface_diagonal_strength);
     }
     const double kr = ultimate_ratio(law);

@@ -89,6 +89,11 @@ struct LatticeSpec {
   std::array<int, 3> modules{1, 1, 1};  // nx, ny, nz
   std::array<double, 3> origin{};
   bool plane_strain = false;  // one module thick, out-of-plane (z) displacement fixed
+  // Diagonals to free-surface corners at the strength 3/(8δ)·ε_p with the same fracture work, so
+  // that a crack plane reaching a free face dissipates G_f per unit area (surface_calibration.hpp,
+  // docs/theory.md §2).  Off by default: it lowers the strength of free surfaces wherever their
+  // diagonals carry the load, which moves the loop's fits (docs/theory.md §2).
+  bool free_surface_calibration = false;
   std::vector<CutoutSpec> cutouts;
   std::vector<NotchSpec> notches;
   std::vector<SymmetrySpec> symmetry;

@@ -32,7 +32,9 @@ TEST_CASE("diagonals to free-surface corners are weaker with the same rigidity a
   const double lc = 5e-5, gf = 352.3, eps_p = 0.025;
   const double s = 1.0 / 3.0;
   SECTION("a free block: every diagonal to a face corner, none to an interior corner") {
-    const LatticeModel m = build_cubic_lattice(test::box(3, 3, 3, lc), test::pmma());
+    LatticeSpec spec = test::box(3, 3, 3, lc);
+    spec.free_surface_calibration = true;
+    const LatticeModel m = build_cubic_lattice(spec, test::pmma());
     const Network& net = m.network;
     int weakened = 0, bulk = 0;
     for (std::size_t b = 0; b < net.bars.size(); ++b) {
@@ -57,6 +59,7 @@ TEST_CASE("diagonals to free-surface corners are weaker with the same rigidity a
   }
   SECTION("mirror planes, plane-strain faces and held faces keep the bulk strength") {
     LatticeSpec spec = test::box(2, 2, 1, lc);
+    spec.free_surface_calibration = true;
     spec.plane_strain = true;  // z faces held
     spec.symmetry.push_back({0, 0});
     spec.symmetry.push_back({1, 0});
@@ -72,7 +75,9 @@ TEST_CASE("diagonals to free-surface corners are weaker with the same rigidity a
   SECTION("the faces of a single module layer are not a surface layer") {
     // A plane-stress plate one module thick: every node is on the faces z_min, z_max, which are
     // left as they are; only the diagonals to corners on its free x and y faces are weakened.
-    const LatticeModel m = build_cubic_lattice(test::box(3, 3, 1, lc), test::pmma());
+    LatticeSpec spec = test::box(3, 3, 1, lc);
+    spec.free_surface_calibration = true;
+    const LatticeModel m = build_cubic_lattice(spec, test::pmma());
     const Network& net = m.network;
     int weakened = 0;
     for (std::size_t b = 0; b < net.bars.size(); ++b) {
@@ -91,13 +96,22 @@ TEST_CASE("diagonals to free-surface corners are weaker with the same rigidity a
     MaterialSpec mat = test::pmma();
     mat.compressive_strength_ratio = 8.0;
     mat.compressive_fracture_energy_ratio = 100.0;
-    const LatticeModel m = build_cubic_lattice(test::box(2, 2, 2, lc), mat);
+    LatticeSpec spec = test::box(2, 2, 2, lc);
+    spec.free_surface_calibration = true;
+    const LatticeModel m = build_cubic_lattice(spec, mat);
+    for (std::size_t b = 0; b < m.network.bars.size(); ++b) {
+      CHECK(m.network.bars.peak_strain[b] == eps_p);
+    }
+  }
+  SECTION("off unless the case asks for it (lattice.free_surface_calibration)") {
+    const LatticeModel m = build_cubic_lattice(test::box(2, 2, 2, lc), test::pmma());
     for (std::size_t b = 0; b < m.network.bars.size(); ++b) {
       CHECK(m.network.bars.peak_strain[b] == eps_p);
     }
   }
   SECTION("a cut-out's wall is a free surface") {
     LatticeSpec spec = test::box(3, 3, 1, lc);
+    spec.free_surface_calibration = true;
     spec.plane_strain = true;
     spec.symmetry = {{0, 0}, {0, 1}, {1, 0}, {1, 1}};  // no outer free face
     CutoutSpec hole;

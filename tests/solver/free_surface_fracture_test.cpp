@@ -40,6 +40,7 @@ CrackPlaneRun pull_apart(int ny, int nz, bool plane_strain,
   mat.fracture_energy.values = {gf, gf, weak_gf, weak_gf, gf, gf, 2.5 * gf, 2.5 * gf};
   LatticeSpec spec = test::box(6, ny, nz, lc);
   spec.plane_strain = plane_strain;
+  spec.free_surface_calibration = true;
   spec.symmetry.push_back({0, 0});
   for (const SymmetrySpec& mirror : lateral_mirrors) spec.symmetry.push_back(mirror);
   spec.held_faces.push_back({0, 1});  // the grip x_max is pulled along x (as a case file says)
