@@ -380,13 +380,13 @@ TEST_CASE("a prismatic block pulled apart dissipates G_f per unit crack area",
     INFO("Lc = " << lc << ": crack plane " << plane / expected << ", total " << total / expected
                  << " of G_f A = " << expected << " J");
     CHECK(plane == Approx(expected).epsilon(0.10));
-    // The total also holds the bars next to the plane that soften and the scheme's dissipation of
-    // bars that snap.  A corner node of the plane x = 3Lc on a free face could slide inwards and
-    // break its single x-edge bar 2→3 (1.14–1.21·G_f·A before the free-surface diagonals were
-    // calibrated, docs/theory.md §2); now none breaks (tests/solver/free_surface_fracture_test.cpp)
-    // and the ledger reads 1.069 (Lc = 5e-5 m) and 1.059 (2.5e-5 m).  The bound stays that of the
-    // mechanism: at most those x-edge bars all break, c_A·Lc²·G_f per module with
-    // G_f = 2·G_f,weak, i.e. 0.278·G_f,weak·A more.
+    // The total also holds the bars of the corner-node plane x = 3Lc that the crack detaches from
+    // the other side: the corner node is pulled by its weak x-edge bar and four weak diagonals and
+    // held by one x-edge bar 2→3, which can break first (measured 1.14–1.21·G_f·A over loading
+    // rates and damping, at both spacings).  At most those x-edge bars all break: c_A·Lc²·G_f per
+    // module with G_f = 2·G_f,weak, i.e. 0.278·G_f,weak·A more.  The corner nodes that can slide
+    // are those on the free faces; lattice.free_surface_calibration keeps them on their side
+    // (tests/solver/free_surface_fracture_test.cpp, docs/theory.md §2).
     CHECK(total >= 0.95 * expected);
     CHECK(total <= (1.0 + 2.0 * fracture_area_coefficient()) * expected);
     WARN("Lc = " << lc << " m: crack-plane bars dissipate " << plane / expected

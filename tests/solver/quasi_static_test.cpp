@@ -136,10 +136,9 @@ TEST_CASE("quasi-static pull to failure dissipates the crack plane's G_f A",
   // bar).  Work − stored is never below the law's dissipation (no energy made); it is above it by
   // what the grip's displacement control cannot follow: the load drops from its peak within a
   // step (the block snaps back locally as the plane's bars soften), and the elastic energy
-  // released in that jump — dissipated dynamically in a real test — is the difference (measured
-  // before the free-surface calibration of docs/theory.md §2: W − U = 1.75 G_f·A against
-  // 1.08 G_f·A for the law's dissipation; after it the law's total is 1.000 G_f·A).  Under a
-  // CMOD-type control that follows the softening, the two agree (validation/quasi_static).
+  // released in that jump — dissipated dynamically in a real test — is the difference (measured:
+  // W − U = 1.75 G_f·A against 1.08 G_f·A for the law's dissipation).  Under a CMOD-type control
+  // that follows the softening, the two agree (validation/quasi_static).
   const WeakPlaneBlock block;
   const double lc = block.lc, weak_gf = block.weak_gf;
   const int n = block.n;
@@ -161,8 +160,7 @@ TEST_CASE("quasi-static pull to failure dissipates the crack plane's G_f A",
   // 1e-6 of the work: the round-off of 400 trapezoidal increments, far below any snap loss.
   CHECK(e.fracture >= e.fracture_law - 1e-6 * e.max_external_work);
   // And the law's total stays within the mechanism bound of the explicit test (corner nodes
-  // detached by their x-edge bars: at most 2·c_A more; the free-surface diagonals now keep them,
-  // docs/theory.md §2).
+  // detached by their x-edge bars: at most 2·c_A more).
   CHECK(e.fracture_law <= (1.0 + 2.0 * fracture_area_coefficient()) * expected);
   // The reaction has fallen to (nearly) nothing: the block is cut.
   CHECK(std::abs(qs.reading().reaction.back()) < 1e-3 * kE * n * n * lc * lc * 0.025);
