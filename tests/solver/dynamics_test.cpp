@@ -384,7 +384,9 @@ TEST_CASE("a prismatic block pulled apart dissipates G_f per unit crack area",
     // the other side: the corner node is pulled by its weak x-edge bar and four weak diagonals and
     // held by one x-edge bar 2→3, which can break first (measured 1.14–1.21·G_f·A over loading
     // rates and damping, at both spacings).  At most those x-edge bars all break: c_A·Lc²·G_f per
-    // module with G_f = 2·G_f,weak, i.e. 0.278·G_f,weak·A more.
+    // module with G_f = 2·G_f,weak, i.e. 0.278·G_f,weak·A more.  The corner nodes that can slide
+    // are those on the free faces; lattice.free_surface_calibration keeps them on their side
+    // (tests/solver/free_surface_fracture_test.cpp, docs/theory.md §2).
     CHECK(total >= 0.95 * expected);
     CHECK(total <= (1.0 + 2.0 * fracture_area_coefficient()) * expected);
     WARN("Lc = " << lc << " m: crack-plane bars dissipate " << plane / expected
