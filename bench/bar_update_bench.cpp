@@ -961,8 +961,8 @@ int main(int argc, char** argv) {
   ldem::MaterialSpec mat = ldem::test::pmma();
   if (opt.compressive > 0.0) {
     // Crushing at c·ε_p with g = c² (the compressive branch as ductile as the tensile one).
-    mat.compressive_strength_ratio = opt.compressive;
-    mat.compressive_fracture_energy_ratio = opt.compressive * opt.compressive;
+    mat.law_settings = ldem::RochaBilinearLaw::Settings{1.0, 0.0, opt.compressive,
+                                                        opt.compressive * opt.compressive};
   }
   const ldem::LatticeSpec spec = ldem::test::box(opt.modules[0], opt.modules[1], opt.modules[2]);
 

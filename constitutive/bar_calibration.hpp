@@ -9,7 +9,10 @@
 // model is refused.  For a bar of length L = β·Lc, EA = a·E·Lc², A_f = c·Lc², k_r scales as 1/Lc,
 // so the largest Lc with k_r ≥ 1 is Lc·k_r (the lattice's snap-back error names it).
 #include <cmath>
+#include <vector>
 
+#include "bar_law.hpp"
+#include "nayfeh_hefzy.hpp"
 #include "rocha_bilinear.hpp"
 
 namespace ldem {
@@ -58,6 +61,34 @@ inline RochaBilinear calibrate_bar(const BarMaterial& m, const BarGeometry& g) {
 
 inline double ultimate_ratio(const RochaBilinear& law) {
   return law.ultimate_strain / law.peak_strain;
+}
+
+// The per-bar columns of a calibrated linear-softening bar (what every law's `calibrate` starts
+// from, bar_law.hpp).
+inline BarParams bar_params(const RochaBilinear& law) {
+  return {law.stiffness, law.peak_strain, law.ultimate_strain};
+}
+
+// Linear-softening bars every law's conformance samples start from: the longitudinal and the
+// diagonal bar of a module of the PMMA of Kosteski et al. (their Table 1; docs/theory.md §2),
+// calibrated as the lattice front end does; the snap-back limit BNRT accepts (k_r = 1.01); and a
+// long softening tail (k_r = 50, a coarse concrete-like bar: EA = 1e6 N, ε_p = 1e-4).
+inline std::vector<BarParams> linear_sample_bars() {
+  const double young = 3.24e9, poisson = 0.25, fracture_energy = 352.3, spacing = 5e-5;
+  const auto module = NayfehHefzy::from_poisson(poisson);
+  BarMaterial pmma;
+  pmma.young_modulus = young;
+  pmma.poisson_ratio = poisson;
+  pmma.fracture_energy = fracture_energy;
+  pmma.peak_strain = 0.025;
+  const double rigidity_l = module.longitudinal_factor() * young * spacing * spacing;
+  const double rigidity_d = module.diagonal_factor() * young * spacing * spacing;
+  const double area_l = fracture_area_coefficient() * spacing * spacing;
+  const BarGeometry longitudinal{rigidity_l, spacing, area_l};
+  const BarGeometry diagonal{rigidity_d, std::sqrt(3.0) / 2.0 * spacing,
+                             rigidity_d / rigidity_l * area_l};
+  return {bar_params(calibrate_bar(pmma, longitudinal)), bar_params(calibrate_bar(pmma, diagonal)),
+          BarParams{1.0, 1e-4, 1.01e-4}, BarParams{1.0e6, 1e-4, 5e-3}};
 }
 
 }  // namespace ldem

@@ -25,6 +25,7 @@
 #include <fmt/format.h>
 #include <toml.hpp>
 
+#include "../constitutive/law_registry.hpp"
 #include "case_spec.hpp"
 
 namespace ldem {
@@ -1363,22 +1364,64 @@ void read_impactor(const TableReader& top, CaseSpec& spec) {
            "is the zero vector: the impactor must be launched");
 }
 
+// A law's own [material] keys (constitutive/bar_law.hpp), read through the table's reader so
+// that its errors name the file, the key and the value like every other error here.
+class TableMaterialKeys final : public MaterialKeys {
+ public:
+  explicit TableMaterialKeys(const TableReader& t) : t_(t) {}
+  [[nodiscard]] bool has(std::string_view key) const override { return t_.has(key); }
+  [[nodiscard]] double number(std::string_view key, std::string_view meaning) const override {
+    return t_.number(key, meaning);
+  }
+  [[nodiscard]] std::size_t choice(std::string_view key, const Names& names,
+                                   std::string_view meaning) const override {
+    return static_cast<std::size_t>(t_.choice(key, names, meaning, ""));
+  }
+  [[noreturn]] void fail(std::string_view key, std::string_view message) const override {
+    t_.fail(key, message);
+  }
+
+ private:
+  const TableReader& t_;
+};
+
 void read_material(const TableReader& top, CaseSpec& spec) {
   const TableReader t = top.required_table(
       "material",
       "a [material] table with young_modulus, density, fracture_energy and one of "
       "peak_strain | failure_factor | flaw_size");
-  t.allow({"law", "young_modulus", "poisson_ratio", "density", "fracture_energy", "peak_strain",
-           "failure_factor", "flaw_size", "ultimate_strain", "ultimate_ratio", "softening",
-           "kink_stress_ratio", "kink_strain_fraction", "rate_dependence", "position_jitter",
-           "jitter_seed", "compressive_strength_ratio", "compressive_fracture_energy_ratio"});
-  MaterialSpec& m = spec.material;
-  {
-    const Names laws{"rocha_bilinear"};
-    if (t.has("law")) {
-      m.law = std::string(laws[static_cast<std::size_t>(t.choice("law", laws, "bar law", ""))]);
+  // The bar law: its name and its own keys come from the registry.
+  const auto& laws = law_registry();
+  const LawInfo* law = &laws.front();
+  if (t.has("law")) {
+    Names names;
+    for (const auto& info : laws) names.push_back(info.name);
+    law = &laws[static_cast<std::size_t>(t.choice("law", names, "bar law", ""))];
+  }
+  for (const auto& other : laws) {
+    for (const auto key : other.keys) {
+      if (t.has(key) && std::find(law->keys.begin(), law->keys.end(), key) == law->keys.end()) {
+        t.fail(key, fmt::format("belongs to material.law = \"{}\" (this material's law is \"{}\")",
+                                other.name, law->name));
+      }
     }
   }
+  Names allowed{"law",
+                "young_modulus",
+                "poisson_ratio",
+                "density",
+                "fracture_energy",
+                "peak_strain",
+                "failure_factor",
+                "flaw_size",
+                "ultimate_strain",
+                "ultimate_ratio",
+                "rate_dependence",
+                "position_jitter",
+                "jitter_seed"};
+  allowed.insert(allowed.end(), law->keys.begin(), law->keys.end());
+  t.allow(allowed);
+  MaterialSpec& m = spec.material;
   const auto field = [&](std::string_view key, std::string_view meaning, const FieldRule& rule) {
     (void)t.required(key, meaning);
     return read_field(t, key, rule);
@@ -1436,21 +1479,8 @@ void read_material(const TableReader& top, CaseSpec& spec) {
     m.ultimate_ratio = read_field(t, "ultimate_ratio", {"the ultimate ratio k_r = ε_r/ε_p", 1.0});
   }
 
-  // Softening shape: linear (Rocha's law) or bilinear (a kink, same fracture energy).
-  if (t.has("softening")) {
-    const Names shapes{"linear", "bilinear"};
-    m.bilinear_softening = t.choice("softening", shapes, "softening shape", "") == 1;
-  }
-  for (const char* key : {"kink_stress_ratio", "kink_strain_fraction"}) {
-    t.check(m.bilinear_softening || !t.has(key), key,
-            "needs softening = \"bilinear\" (the linear softening has no kink)");
-  }
-  m.kink_stress_ratio = t.number_or("kink_stress_ratio", m.kink_stress_ratio);
-  t.check(m.kink_stress_ratio > 0.0 && m.kink_stress_ratio < 1.0, "kink_stress_ratio",
-          "is out of range: the force at the kink over the peak force must lie in (0, 1)");
-  m.kink_strain_fraction = t.number_or("kink_strain_fraction", m.kink_strain_fraction);
-  t.check(m.kink_strain_fraction > 0.0 && m.kink_strain_fraction < 1.0, "kink_strain_fraction",
-          "is out of range: the kink's position in the softening range must lie in (0, 1)");
+  // The law's own keys (after the common ones it may refer to).
+  m.law_settings = parse_law_settings(law->name, TableMaterialKeys(t));
 
   if (const auto rd = t.table("rate_dependence",
                               "a table { strain_rate, reference_strain_rate, "
@@ -1465,21 +1495,6 @@ void read_material(const TableReader& top, CaseSpec& spec) {
     m.rate_exponent = rd->number("exponent", "n of DIF = 1 + (ε̇/ε̇_0)^n");
     rd->check(m.rate_exponent > 0.0 && m.rate_exponent <= 10.0, "exponent",
               "is out of range: the exponent n must lie in (0, 10]");
-  }
-
-  // Compressive failure of the bars: both keys or neither.
-  if (t.has("compressive_strength_ratio") || t.has("compressive_fracture_energy_ratio")) {
-    m.compressive_strength_ratio = t.number(
-        "compressive_strength_ratio", "c = f_c/f_t of a bar: the compressive peak strain −c·ε_p");
-    t.check(
-        m.compressive_strength_ratio > 0.0 && m.compressive_strength_ratio <= 1000.0,
-        "compressive_strength_ratio",
-        "is out of range: the bar's compressive/tensile peak-strain ratio must lie in (0, 1000]");
-    m.compressive_fracture_energy_ratio =
-        t.number("compressive_fracture_energy_ratio",
-                 "g = G_c/G_f: the energy to crush a bar over its tensile fracture work");
-    t.check(m.compressive_fracture_energy_ratio > 0.0, "compressive_fracture_energy_ratio",
-            "is out of range: the crushing energy over the tensile fracture energy must be > 0");
   }
 
   m.position_jitter = t.number_or("position_jitter", 0.0);

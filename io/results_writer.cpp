@@ -153,10 +153,15 @@ ResultsWriter::ResultsWriter(const std::filesystem::path& dir, const Network& ne
     ends[2 * i] = net.bars.node_a[i];
     ends[2 * i + 1] = net.bars.node_b[i];
     kind[i] = static_cast<std::uint8_t>(net.bars.kind[i]);
-    if (i < net.initial_max_strain.size() && net.bars.law(i).broken(net.initial_max_strain[i])) {
-      initially_broken[i] = 1;
-    }
   }
+  // Bars that start broken (a notch), by the network's law (law_registry.hpp).
+  visit_bar_law(net.bars.law_settings, [&](const auto& law) {
+    for (std::size_t i = 0; i < b && i < net.initial_max_strain.size(); ++i) {
+      const auto bar =
+          law.at(net.bars.stiffness[i], net.bars.peak_strain[i], net.bars.ultimate_strain[i]);
+      if (bar.broken(BarHistory{net.initial_max_strain[i], 0.0})) initially_broken[i] = 1;
+    }
+  });
   f.write("/bars/connectivity", ends.data(), {b, 2});
   f.write("/bars/kind", kind);
   f.write("/bars/rest_length", net.bars.rest_length);
@@ -165,6 +170,8 @@ ResultsWriter::ResultsWriter(const std::filesystem::path& dir, const Network& ne
   f.write("/bars/ultimate_strain", net.bars.ultimate_strain);
   f.write("/bars/fracture_area", net.bars.fracture_area);
   f.write("/bars/initially_broken", initially_broken);
+  // The law the stiffness, peak_strain and ultimate_strain columns belong to.
+  f.write_attribute("/bars", "law", std::string(bar_law_name(net.bars.law_settings)));
 
   m.snap_time = f.create_extendible<double>("/snapshots/time", {}, kTimeChunkRows);
   m.snap_step = f.create_extendible<std::int64_t>("/snapshots/step", {}, kTimeChunkRows);

@@ -120,12 +120,7 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
   LatticeModel model;
   Network& net = model.network;
   net.spacing = lc;
-  if (mat.bilinear_softening) {
-    net.bars.kink_position = mat.kink_strain_fraction;
-    net.bars.kink_force_ratio = mat.kink_stress_ratio;
-  }
-  net.bars.compressive_strength_ratio = mat.compressive_strength_ratio;
-  net.bars.compressive_energy_ratio = mat.compressive_fracture_energy_ratio;
+  net.bars.set_law(mat.law_settings);
   const std::size_t corner_count = static_cast<std::size_t>(nx + 1) * (ny + 1) * (nz + 1);
   std::vector<std::uint32_t> corner_id(corner_count, kNoNode);
   std::vector<std::uint32_t> centre_id(static_cast<std::size_t>(nx) * ny * nz, kNoNode);
@@ -184,10 +179,6 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
   const double diag_ratio = nh.diagonal_factor() / nh.longitudinal_factor();
   std::size_t snapback = 0;
   double worst_kr = std::numeric_limits<double>::infinity();
-  // Compressive failure: bars whose crushing branch would snap back (ε_rc > ε_pc), and the
-  // smallest crushing-energy ratio g that would admit them all (g ≥ c²·ε_p/span).
-  std::size_t crush_snapback = 0;
-  double needed_energy_ratio = 0.0;
   const auto& X = net.nodes;
 
   // The material of a bar, from the fields at its midpoint.
@@ -223,25 +214,15 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
     g.rigidity = weight * factor * m.young_modulus * lc * lc;
     g.rest_length = length;
     g.fracture_area = weight * ca * lc * lc * (kind == BarKind::diagonal ? diag_ratio : 1.0);
-    RochaBilinear law = calibrate_bar(m, g);
-    const double kr = ultimate_ratio(law);
+    // The linear softening with the bar's G_f·A_f, then the network's law with the same work.
+    const RochaBilinear linear = calibrate_bar(m, g);
+    const double kr = ultimate_ratio(linear);
     if (!(kr >= 1.0)) {
       ++snapback;
       worst_kr = std::min(worst_kr, kr);
     }
-    if (mat.bilinear_softening) {
-      law.ultimate_strain = bilinear_ultimate_strain(
-          law.peak_strain, law.ultimate_strain, mat.kink_strain_fraction, mat.kink_stress_ratio);
-    }
-    if (mat.compressive_strength_ratio > 0.0) {
-      const double c = mat.compressive_strength_ratio;
-      const double need = c * c * law.peak_strain / law.tensile_span();
-      if (mat.compressive_fracture_energy_ratio < need) {
-        ++crush_snapback;
-        needed_energy_ratio = std::max(needed_energy_ratio, need);
-      }
-    }
-    net.bars.add(a, b, length, law, g.fracture_area, kind);
+    net.bars.add(a, b, length, calibrate_bar_law(mat.law_settings, bar_params(linear)),
+                 g.fracture_area, kind);
     ++model.bars_by_kind[static_cast<int>(kind)];
   };
 
@@ -293,15 +274,7 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
     }
     throw std::invalid_argument(msg.str());
   }
-  if (crush_snapback > 0) {
-    std::ostringstream msg;
-    msg << "material: " << crush_snapback
-        << " bar(s) would snap back in compression (|eps_rc| < |eps_pc|): "
-           "compressive_fracture_energy_ratio = "
-        << mat.compressive_fracture_energy_ratio
-        << " is below the c^2*eps_p/eps_r these bars need; give at least " << needed_energy_ratio;
-    throw std::invalid_argument(msg.str());
-  }
+  check_bar_law_calibration(mat.law_settings, net.bars.peak_strain, net.bars.ultimate_strain);
 
   // ---- notches: bars crossing the segment start broken -------------------------------------
   net.initial_max_strain.assign(net.bars.size(), 0.0);
@@ -411,16 +384,13 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
           g.rigidity = nh.longitudinal_factor() * m.young_modulus * lc * lc;
           g.rest_length = half_length;
           g.fracture_area = 0.5 * ca * lc * lc;
-          RochaBilinear law = calibrate_bar(m, g);
-          if (!(ultimate_ratio(law) >= 1.0)) {
+          const RochaBilinear linear = calibrate_bar(m, g);
+          if (!(ultimate_ratio(linear) >= 1.0)) {
             throw std::invalid_argument("material: a mirror bar would snap back (k_r < 1)");
           }
-          if (mat.bilinear_softening) {
-            law.ultimate_strain =
-                bilinear_ultimate_strain(law.peak_strain, law.ultimate_strain,
-                                         mat.kink_strain_fraction, mat.kink_stress_ratio);
-          }
-          net.add_mirror_bar(c, sym.axis, plane, half_length, law, g.fracture_area, 0.0);
+          net.add_mirror_bar(c, sym.axis, plane, half_length,
+                             calibrate_bar_law(mat.law_settings, bar_params(linear)),
+                             g.fracture_area, 0.0);
           ++model.mirror_bars;
         }
   }

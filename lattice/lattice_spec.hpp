@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "../constitutive/law_registry.hpp"
 #include "../constitutive/material_field.hpp"
 
 namespace ldem {
@@ -38,7 +39,9 @@ struct SymmetrySpec {
 };
 
 struct MaterialSpec {
-  std::string law = "rocha_bilinear";
+  // The bar law (material.law) with its own keys read into its settings
+  // (constitutive/law_registry.hpp); default: rocha_bilinear, linear softening.
+  BarLawSettings law_settings;
   FieldSpec young_modulus;      // E [Pa]
   double poisson_ratio = 0.25;  // ν of the lattice, in (0, 0.5)
   FieldSpec density;            // ρ [kg/m³], evaluated at nodes
@@ -51,13 +54,6 @@ struct MaterialSpec {
   // At most one of: ultimate_strain ε_r, ultimate_ratio k_r; neither → energy equality.
   FieldSpec ultimate_strain;
   FieldSpec ultimate_ratio;
-  // Softening shape of every bar (constitutive/rocha_bilinear.hpp): linear, or bilinear with the
-  // kink at force ψ·F_p and at the fraction r of the softening range (defaults: Petersson 1981,
-  // ψ = 1/3, r = 2/9 of the range, i.e. w_k = 0.8·G_f/f_t of w_c = 3.6·G_f/f_t), with the fracture
-  // energy of the linear law kept.
-  bool bilinear_softening = false;
-  double kink_stress_ratio = 1.0 / 3.0;     // ψ
-  double kink_strain_fraction = 2.0 / 9.0;  // r
   // Rate-dependent strength and fracture energy (off when strain_rate = 0): at the test's nominal
   // strain rate ε̇ the dynamic increase factor DIF = 1 + (ε̇/ε̇_0)^n multiplies the bars' peak
   // strain (strength) and DIF² their fracture energy, the power law of the CEB-FIP Model Code
@@ -68,12 +64,6 @@ struct MaterialSpec {
   double strain_rate = 0.0;            // ε̇ [1/s] of the test; 0 = no rate effect
   double reference_strain_rate = 1.0;  // ε̇_0 [1/s]
   double rate_exponent = 1.0;          // n
-  // Compressive failure of the bars (constitutive/rocha_bilinear.hpp; off when the ratio is 0):
-  // ε_pc = −c·ε_p, and crushing a bar dissipates g times its tensile fracture work (so the
-  // crushing energy per unit of the bar's fracture area is G_c = g·G_f).  Both follow ε_p and
-  // G_f through fields and the rate dependence.
-  double compressive_strength_ratio = 0.0;         // c = f_c/f_t of a bar
-  double compressive_fracture_energy_ratio = 0.0;  // g = G_c/G_f
   // Seeded random perturbation of node positions, as a fraction of Lc (0 = none).
   double position_jitter = 0.0;
   std::uint64_t jitter_seed = 0;

@@ -55,8 +55,20 @@ void Bars::reserve(std::size_t n) {
   kind.reserve(n);
 }
 
-void Bars::add(std::uint32_t a, std::uint32_t b, double length, const RochaBilinear& law,
-               double area, BarKind k) {
+void Bars::set_law(const BarLawSettings& settings) {
+  law_settings = settings;
+  if (const auto* rocha = std::get_if<RochaBilinearLaw::Settings>(&settings)) {
+    kink_position = rocha->kink_position;
+    kink_force_ratio = rocha->kink_force_ratio;
+  }
+}
+
+bool Bars::crushable() const {
+  return law_keeps_min_strain(law_settings);
+}
+
+void Bars::add(std::uint32_t a, std::uint32_t b, double length, const BarParams& law, double area,
+               BarKind k) {
   node_a.push_back(a);
   node_b.push_back(b);
   rest_length.push_back(length);
@@ -92,7 +104,7 @@ void permute(std::vector<T>& v, const std::vector<std::size_t>& order) {
 }  // namespace
 
 void Network::add_mirror_bar(std::uint32_t node, int axis, double plane, double half_length,
-                             const RochaBilinear& law, double half_area, double initial_strain) {
+                             const BarParams& law, double half_area, double initial_strain) {
   if (bars.slab_begin.empty())
     throw std::logic_error("network: add mirror bars after arrange_slabs");
   bars.add(node, node, half_length, law, half_area, BarKind::mirror);

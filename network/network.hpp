@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "../constitutive/law_registry.hpp"
 #include "../constitutive/rocha_bilinear.hpp"
 
 namespace ldem {
@@ -33,35 +34,43 @@ struct Bars {
   std::vector<std::uint32_t> node_a, node_b;
   std::vector<double> rest_length;          // L0 [m]
   std::vector<double> inverse_rest_length;  // 1/L0 [1/m]: the hot loop multiplies
-  std::vector<double> stiffness;            // EA [N]
-  std::vector<double> peak_strain;          // ε_p
-  std::vector<double> ultimate_strain;      // ε_r
-  std::vector<double> fracture_area;        // A_f [m²]: the crack area a broken bar stands for
+  // The per-bar parameter columns of the network's law (constitutive/bar_law.hpp, BarParams).
+  std::vector<double> stiffness;        // EA [N]
+  std::vector<double> peak_strain;      // ε_p
+  std::vector<double> ultimate_strain;  // ε_u: no tension once ε_max ≥ ε_u (broken)
+  std::vector<double> fracture_area;    // A_f [m²]: the crack area a broken bar stands for
   std::vector<BarKind> kind;
   // Bars [slab_begin[s], slab_begin[s+1]) form slab s; slabs of even index are colour 0.
   std::vector<std::size_t> slab_begin;
+  // The law of every bar and its law-wide settings (constitutive/law_registry.hpp): one law per
+  // network.  Default: rocha_bilinear with linear softening and no compressive failure.
+  BarLawSettings law_settings;
 
   [[nodiscard]] std::size_t size() const { return node_a.size(); }
   [[nodiscard]] std::size_t slab_count() const {
     return slab_begin.empty() ? 0 : slab_begin.size() - 1;
   }
-  // Softening shape of every bar (RochaBilinear): r = 1, ψ = 0 is the linear softening.
+  // Sets the network's law; a rocha_bilinear one also sets the kink below.
+  void set_law(const BarLawSettings& settings);
+  // Whether the law keeps the compressive history ε_min (State::min_strain): bars that crush.
+  [[nodiscard]] bool crushable() const;
+
+  // The bonded particles' view (solver/particle_dynamics.cpp, particle_stress.cpp): their bond's
+  // normal part is Rocha's law itself, RochaBilinear, with the softening shape of every bar and
+  // no compressive failure.  Lattice code goes through law_settings instead.
   double kink_position = 1.0;
   double kink_force_ratio = 0.0;
-  // Compressive failure of every bar (RochaBilinear, set_compressive_failure): ε_pc = −c·ε_p and a
-  // crushing energy g times the tensile fracture work; c = 0 (the default) = none.
-  double compressive_strength_ratio = 0.0;
-  double compressive_energy_ratio = 0.0;
-  [[nodiscard]] bool crushable() const { return compressive_strength_ratio > 0.0; }
   [[nodiscard]] RochaBilinear law(std::size_t i) const {
-    RochaBilinear l{stiffness[i], peak_strain[i], ultimate_strain[i], kink_position,
-                    kink_force_ratio};
-    set_compressive_failure(l, compressive_strength_ratio, compressive_energy_ratio);
-    return l;
+    return RochaBilinear{stiffness[i], peak_strain[i], ultimate_strain[i], kink_position,
+                         kink_force_ratio};
   }
   void reserve(std::size_t n);
-  void add(std::uint32_t a, std::uint32_t b, double length, const RochaBilinear& law, double area,
+  void add(std::uint32_t a, std::uint32_t b, double length, const BarParams& law, double area,
            BarKind k);
+  void add(std::uint32_t a, std::uint32_t b, double length, const RochaBilinear& law, double area,
+           BarKind k) {
+    add(a, b, length, BarParams{law.stiffness, law.peak_strain, law.ultimate_strain}, area, k);
+  }
 };
 
 // Mirror bars.  A bar that crosses a mirror-symmetry plane joins a node to its own image; the
@@ -86,7 +95,7 @@ struct Network {
   void arrange_slabs();
   // Appends a mirror bar (after arrange_slabs).
   void add_mirror_bar(std::uint32_t node, int axis, double plane, double half_length,
-                      const RochaBilinear& law, double half_area, double initial_max_strain);
+                      const BarParams& law, double half_area, double initial_max_strain);
   [[nodiscard]] std::size_t first_mirror_bar() const {
     return bars.slab_begin.empty() ? 0 : bars.slab_begin.back();
   }

@@ -8,6 +8,7 @@
 
 #include <cholmod.h>
 
+#include "solver/bar_history.hpp"
 #include "solver/cholmod_llt.hpp"
 #include "solver/stiffness.hpp"
 
@@ -314,13 +315,15 @@ QuasiStaticSolver::QuasiStaticSolver(const Network& net, QuasiStaticSettings set
   state_.bar_length = bars.rest_length;
   state_.slab_work.assign(bars.slab_count() + 1, 0.0);
   state_.break_time.assign(m.bars, -1.0);
-  for (std::size_t b = 0; b < m.bars; ++b) {
-    if (bars.law(b).broken(state_.max_strain[b])) state_.break_time[b] = 0.0;
-  }
   m.factor.resize(m.bars);
-  for (std::size_t b = 0; b < m.bars; ++b) {
-    m.factor[b] = std::max(bars.law(b).integrity(state_.max_strain[b]), kResidualStiffness);
-  }
+  visit_bar_law(bars.law_settings, [&](const auto& law) {
+    for (std::size_t b = 0; b < m.bars; ++b) {
+      const auto bar = law.at(bars.stiffness[b], bars.peak_strain[b], bars.ultimate_strain[b]);
+      const BarHistory h{state_.max_strain[b], 0.0};
+      if (bar.broken(h)) state_.break_time[b] = 0.0;
+      m.factor[b] = std::max(bar.tension_integrity(h), kResidualStiffness);
+    }
+  });
   m.trial_history = state_.max_strain;
   if (bars.crushable()) state_.min_strain.assign(m.bars, 0.0);
   m.trial_min_history = state_.min_strain;
@@ -363,10 +366,13 @@ QuasiStaticSolver::QuasiStaticSolver(const Network& net, QuasiStaticSettings set
     for (int k = 0; k < free_count; ++k) m.inverse_perm[static_cast<std::size_t>(perm[k])] = k;
   }
   m.old_factor = m.factor;
-  for (std::size_t b = 0; b < m.bars; ++b) {
-    initial_dissipation_ +=
-        bars.law(b).dissipated_energy(state_.max_strain[b], bars.rest_length[b]);
-  }
+  visit_bar_law(bars.law_settings, [&](const auto& law) {
+    for (std::size_t b = 0; b < m.bars; ++b) {
+      const auto bar = law.at(bars.stiffness[b], bars.peak_strain[b], bars.ultimate_strain[b]);
+      initial_dissipation_ +=
+          bar.dissipated_energy(BarHistory{state_.max_strain[b], 0.0}, bars.rest_length[b]);
+    }
+  });
   reading_.reaction.assign(motions_.size(), 0.0);
   reading_.displacement.assign(motions_.size() + 3 * probes_.size(), 0.0);
   measure();
@@ -563,52 +569,52 @@ bool QuasiStaticSolver::solve_to(double target, int& iterations, double& residua
     // Strains, trial history, new secant ratios, internal forces of the law.
     std::fill(m.fint.begin(), m.fint.end(), 0.0);
     double change = 0.0;
-    const bool crush = bars.crushable();
-    for (std::size_t b = 0; b < m.bars; ++b) {
-      const std::uint32_t a = bars.node_a[b], c = bars.node_b[b];
-      double eps;
-      if (m.mirror_sign[b] != 0.0) {
-        const int d = dof_of(a, net_.mirror_axis[b - m.first_mirror]);
-        eps = m.mirror_sign[b] * m.u[d] * bars.inverse_rest_length[b];
-      } else {
-        const std::size_t ia = 3 * static_cast<std::size_t>(a),
-                          ic = 3 * static_cast<std::size_t>(c);
-        eps = (m.nx[b] * (m.u[ic] - m.u[ia]) + m.ny[b] * (m.u[ic + 1] - m.u[ia + 1]) +
-               m.nz[b] * (m.u[ic + 2] - m.u[ia + 2])) *
-              bars.inverse_rest_length[b];
+    visit_bar_law(bars.law_settings, [&](const auto& law) {
+      constexpr bool crush = std::decay_t<decltype(law)>::kMinStrain;
+      for (std::size_t b = 0; b < m.bars; ++b) {
+        const std::uint32_t a = bars.node_a[b], c = bars.node_b[b];
+        double eps;
+        if (m.mirror_sign[b] != 0.0) {
+          const int d = dof_of(a, net_.mirror_axis[b - m.first_mirror]);
+          eps = m.mirror_sign[b] * m.u[d] * bars.inverse_rest_length[b];
+        } else {
+          const std::size_t ia = 3 * static_cast<std::size_t>(a),
+                            ic = 3 * static_cast<std::size_t>(c);
+          eps = (m.nx[b] * (m.u[ic] - m.u[ia]) + m.ny[b] * (m.u[ic + 1] - m.u[ia + 1]) +
+                 m.nz[b] * (m.u[ic + 2] - m.u[ia + 2])) *
+                bars.inverse_rest_length[b];
+        }
+        m.strain[b] = eps;
+        const auto bar = law.at(bars.stiffness[b], bars.peak_strain[b], bars.ultimate_strain[b]);
+        const double history = std::max(state_.max_strain[b], eps);
+        m.trial_history[b] = history;
+        // Compressive failure: the secant from the trial ε_min (not Anderson-mixed: the plain
+        // iterate).
+        double min_history = 0.0;
+        if constexpr (crush) {
+          min_history = std::min(state_.min_strain[b], eps);
+          m.trial_min_history[b] = min_history;
+        }
+        // The secant of the current branch; an intact bar in compression stays at full EA.
+        const double secant = bar.secant_ratio(eps, BarHistory{history, min_history});
+        const double s = eps > 0.0 || crush ? std::max(secant, kResidualStiffness) : secant;
+        change = std::max(change, std::abs(s - m.factor[b]));
+        m.factor[b] = s;
+        const double force = m.k0[b] * s * eps * bars.rest_length[b];  // = EA·s·ε
+        if (m.mirror_sign[b] != 0.0) {
+          m.fint[dof_of(a, net_.mirror_axis[b - m.first_mirror])] += m.mirror_sign[b] * force;
+        } else {
+          const std::size_t ia = 3 * static_cast<std::size_t>(a),
+                            ic = 3 * static_cast<std::size_t>(c);
+          m.fint[ia] -= force * m.nx[b];
+          m.fint[ia + 1] -= force * m.ny[b];
+          m.fint[ia + 2] -= force * m.nz[b];
+          m.fint[ic] += force * m.nx[b];
+          m.fint[ic + 1] += force * m.ny[b];
+          m.fint[ic + 2] += force * m.nz[b];
+        }
       }
-      m.strain[b] = eps;
-      const RochaBilinear law = bars.law(b);
-      const double history = std::max(state_.max_strain[b], eps);
-      m.trial_history[b] = history;
-      // Compressive failure: the secant from the trial ε_min (not Anderson-mixed: the plain
-      // iterate).
-      const double min_history = crush ? std::min(state_.min_strain[b], eps) : 0.0;
-      if (crush) m.trial_min_history[b] = min_history;
-      double s;
-      if (eps > 0.0) {
-        s = std::max(law.integrity(history), kResidualStiffness);
-      } else if (crush) {
-        s = std::max(law.compressive_integrity(min_history), kResidualStiffness);
-      } else {
-        s = 1.0;
-      }
-      change = std::max(change, std::abs(s - m.factor[b]));
-      m.factor[b] = s;
-      const double force = m.k0[b] * s * eps * bars.rest_length[b];  // = EA·s·ε
-      if (m.mirror_sign[b] != 0.0) {
-        m.fint[dof_of(a, net_.mirror_axis[b - m.first_mirror])] += m.mirror_sign[b] * force;
-      } else {
-        const std::size_t ia = 3 * static_cast<std::size_t>(a),
-                          ic = 3 * static_cast<std::size_t>(c);
-        m.fint[ia] -= force * m.nx[b];
-        m.fint[ia + 1] -= force * m.ny[b];
-        m.fint[ia + 2] -= force * m.nz[b];
-        m.fint[ic] += force * m.nx[b];
-        m.fint[ic + 1] += force * m.ny[b];
-        m.fint[ic + 2] += force * m.nz[b];
-      }
-    }
+    });
     // Out-of-balance of the law's forces at the free DOFs.
     double r2 = 0.0, f2 = 0.0;
     for (std::size_t d = 0; d < m.dofs; ++d) {
@@ -706,12 +712,15 @@ bool QuasiStaticSolver::solve_to(double target, int& iterations, double& residua
       }
     }
     // Secant ratios of the next solve from the mixed iterate (compression: full EA).
-    for (std::size_t b = 0; b < m.bars; ++b) {
-      if (m.strain[b] <= 0.0) continue;
-      const double ep = bars.peak_strain[b];
-      const double history = h_next[b] > 0.0 ? ep * (1.0 + h_next[b]) : m.trial_history[b];
-      m.factor[b] = std::max(bars.law(b).integrity(history), kResidualStiffness);
-    }
+    visit_bar_law(bars.law_settings, [&](const auto& law) {
+      for (std::size_t b = 0; b < m.bars; ++b) {
+        if (m.strain[b] <= 0.0) continue;
+        const double ep = bars.peak_strain[b];
+        const double history = h_next[b] > 0.0 ? ep * (1.0 + h_next[b]) : m.trial_history[b];
+        const auto bar = law.at(bars.stiffness[b], ep, bars.ultimate_strain[b]);
+        m.factor[b] = std::max(bar.tension_integrity(BarHistory{history, 0.0}), kResidualStiffness);
+      }
+    });
     bring_factor();
   }
   return false;
@@ -721,14 +730,19 @@ void QuasiStaticSolver::commit(double target) {
   Impl& m = *impl_;
   const Bars& bars = net_.bars;
   const double pseudo_time = target / settings_.final_control;
-  for (std::size_t b = 0; b < m.bars; ++b) {
-    const bool was_broken = bars.law(b).broken(state_.max_strain[b]);
-    state_.max_strain[b] = m.trial_history[b];
-    if (!state_.min_strain.empty()) state_.min_strain[b] = m.trial_min_history[b];
-    if (!was_broken && bars.law(b).broken(state_.max_strain[b])) state_.break_time[b] = pseudo_time;
-    state_.bar_force[b] = m.k0[b] * m.factor[b] * m.strain[b] * bars.rest_length[b];
-    state_.bar_length[b] = bars.rest_length[b] * (1.0 + m.strain[b]);
-  }
+  visit_bar_law(bars.law_settings, [&](const auto& law) {
+    for (std::size_t b = 0; b < m.bars; ++b) {
+      const auto bar = law.at(bars.stiffness[b], bars.peak_strain[b], bars.ultimate_strain[b]);
+      const bool was_broken = bar.broken(BarHistory{state_.max_strain[b], 0.0});
+      state_.max_strain[b] = m.trial_history[b];
+      if (!state_.min_strain.empty()) state_.min_strain[b] = m.trial_min_history[b];
+      if (!was_broken && bar.broken(BarHistory{state_.max_strain[b], 0.0})) {
+        state_.break_time[b] = pseudo_time;
+      }
+      state_.bar_force[b] = m.k0[b] * m.factor[b] * m.strain[b] * bars.rest_length[b];
+      state_.bar_length[b] = bars.rest_length[b] * (1.0 + m.strain[b]);
+    }
+  });
   for (std::size_t i = 0; i < m.nodes; ++i) {
     state_.x[i] = net_.nodes.x[i] + m.u[3 * i];
     state_.y[i] = net_.nodes.y[i] + m.u[3 * i + 1];
@@ -754,18 +768,15 @@ void QuasiStaticSolver::measure() {
   Impl& m = *impl_;
   const Bars& bars = net_.bars;
   double stored = 0.0, dissipated = 0.0;
-  for (std::size_t b = 0; b < m.bars; ++b) {
-    const RochaBilinear law = bars.law(b);
-    if (state_.min_strain.empty()) {
-      stored += law.stored_energy(m.strain[b], state_.max_strain[b], bars.rest_length[b]);
-      dissipated += law.dissipated_energy(state_.max_strain[b], bars.rest_length[b]);
-    } else {
-      stored += law.stored_energy(m.strain[b], state_.max_strain[b], state_.min_strain[b],
-                                  bars.rest_length[b]);
-      dissipated +=
-          law.dissipated_energy(state_.max_strain[b], state_.min_strain[b], bars.rest_length[b]);
+  visit_bar_law(bars.law_settings, [&](const auto& law) {
+    using Law = std::decay_t<decltype(law)>;
+    for (std::size_t b = 0; b < m.bars; ++b) {
+      const auto bar = law.at(bars.stiffness[b], bars.peak_strain[b], bars.ultimate_strain[b]);
+      const BarHistory h = bar_history<Law>(state_, b);
+      stored += bar.stored_energy(m.strain[b], h, bars.rest_length[b]);
+      dissipated += bar.dissipated_energy(h, bars.rest_length[b]);
     }
-  }
+  });
   ledger_ = EnergyLedger{};
   ledger_.time = state_.time;
   ledger_.external_work = state_.integrals.external_work;
@@ -922,21 +933,11 @@ bool QuasiStaticSolver::event_steps_to(double end, int& iterations, double& resi
 }
 
 std::vector<double> QuasiStaticSolver::bar_damage() const {
-  std::vector<double> d(net_.bars.size());
-  for (std::size_t b = 0; b < d.size(); ++b) d[b] = net_.bars.law(b).damage(state_.max_strain[b]);
-  // With compressive failure: the larger of the tensile and the compressive damage.
-  for (std::size_t b = 0; b < state_.min_strain.size(); ++b) {
-    d[b] = std::max(d[b], 1.0 - net_.bars.law(b).compressive_integrity(state_.min_strain[b]));
-  }
-  return d;
+  return bar_law_damage(net_.bars, state_);
 }
 
 std::size_t QuasiStaticSolver::crushed_bar_count() const {
-  std::size_t count = 0;
-  for (std::size_t b = 0; b < state_.min_strain.size(); ++b) {
-    count += net_.bars.law(b).crushed(state_.min_strain[b]);
-  }
-  return count;
+  return count_crushed_bars(net_.bars, state_);
 }
 
 std::size_t QuasiStaticSolver::broken_bar_count() const {

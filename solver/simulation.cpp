@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "bar_history.hpp"
 #include "particle_run.hpp"
 #include "time_step.hpp"
 
@@ -110,14 +111,18 @@ Simulation::Simulation(const Network& net, SolverSettings settings,
   state_.bar_force.assign(nb, 0.0);  // the network is built unstressed
   state_.bar_length = net.bars.rest_length;
   state_.slab_work.assign(net.bars.slab_count() + 1, 0.0);  // + the mirror bars
-  for (std::size_t b = 0; b < nb; ++b) {
-    if (net.bars.law(b).broken(state_.max_strain[b])) state_.break_time[b] = 0.0;
-    // A notch's bars start broken: their G_f·A_f was never spent in this run.
-    initial_law_dissipation_ +=
-        net.bars.law(b).dissipated_energy(state_.max_strain[b], net.bars.rest_length[b]);
-    runaway_floor_ += 0.5e-12 * net.bars.stiffness[b] * net.bars.peak_strain[b] *
-                      net.bars.peak_strain[b] * net.bars.rest_length[b];
-  }
+  visit_bar_law(net.bars.law_settings, [&](const auto& law) {
+    const Bars& bars = net.bars;
+    for (std::size_t b = 0; b < nb; ++b) {
+      const auto bar = law.at(bars.stiffness[b], bars.peak_strain[b], bars.ultimate_strain[b]);
+      const BarHistory h{state_.max_strain[b], 0.0};
+      if (bar.broken(h)) state_.break_time[b] = 0.0;
+      // A notch's bars start broken: their G_f·A_f was never spent in this run.
+      initial_law_dissipation_ += bar.dissipated_energy(h, bars.rest_length[b]);
+      runaway_floor_ += 0.5e-12 * bars.stiffness[b] * bars.peak_strain[b] * bars.peak_strain[b] *
+                        bars.rest_length[b];
+    }
+  });
   std::size_t dofs = 0;
   for (const auto& m : motions_) dofs += m.nodes.size();
   for (const auto& f : forces_) dofs += f.nodes.size();
@@ -187,8 +192,9 @@ void Simulation::load_state(State s) {
 // The hot loop.  For every bar of one slab, in stored order: current length from the updated
 // coordinates, engineering strain, the bar law (which updates ε_max), and the force along the
 // current bar direction scattered to both ends.  No allocation, no virtual call.
-template <bool kEnergy, bool kCommit, bool kCrush>
-void Simulation::bar_forces() {
+template <bool kEnergy, bool kCommit, class Law>
+void Simulation::bar_forces(const Law& law) {
+  constexpr bool kMinStrain = Law::kMinStrain;  // the law keeps ε_min (compressive failure)
   const Bars& bars = net_.bars;
   const std::uint32_t* na = bars.node_a.data();
   const std::uint32_t* nb = bars.node_b.data();
@@ -199,10 +205,8 @@ void Simulation::bar_forces() {
   const double* ea = bars.stiffness.data();
   const double* ep = bars.peak_strain.data();
   const double* er = bars.ultimate_strain.data();
-  const double kink_r = bars.kink_position, kink_psi = bars.kink_force_ratio;
   double* emax = state_.max_strain.data();
-  double* emin = state_.min_strain.data();  // kCrush only
-  const double crush_c = bars.compressive_strength_ratio, crush_g = bars.compressive_energy_ratio;
+  double* emin = state_.min_strain.data();  // kMinStrain only
   double* f_prev = state_.bar_force.data();
   double* l_prev = state_.bar_length.data();
   double* slab_work = state_.slab_work.data();
@@ -216,42 +220,30 @@ void Simulation::bar_forces() {
   const std::size_t* begin = bars.slab_begin.data();
   const std::size_t n = fx_.size();
 
-  // One bar at its current length: the law (which advances ε_max), the work done on it over the
-  // last step (trapezoidal, like the integrator's own balance), the committed history and break
-  // time, and its energies.  Returns the axial force.  Both bar loops below use it.
+  // One bar at its current length: the law (which advances its history), the work done on it
+  // over the last step (trapezoidal, like the integrator's own balance), the committed history
+  // and break time, and its energies.  Returns the axial force.  Both bar loops below use it.
   struct Sums {
     double stored = 0.0, dissipated = 0.0, work = 0.0;
   };
   const auto bar_update = [=](std::size_t b, double length, Sums& sums) {
     const double strain = length * inv_l0[b] - 1.0;
-    RochaBilinear law{ea[b], ep[b], er[b], kink_r, kink_psi};
-    double history = emax[b];
-    double force;
-    double min_history = 0.0;
-    if constexpr (kCrush) {
-      set_compressive_failure(law, crush_c, crush_g);
-      min_history = emin[b];
-      force = law.force(strain, history, min_history);
-    } else {
-      force = law.force(strain, history);
-    }
+    const auto bar = law.at(ea[b], ep[b], er[b]);
+    BarHistory history{emax[b], 0.0};
+    if constexpr (kMinStrain) history.min_strain = emin[b];
+    const double force = bar.force(strain, history);
     sums.work += 0.5 * (f_prev[b] + force) * (length - l_prev[b]);
     if constexpr (kCommit) {
       // The step at which a bar breaks, stamped here (rarely taken, so well predicted).
-      if (history >= er[b] && emax[b] < er[b]) break_time[b] = now;
-      emax[b] = history;
-      if constexpr (kCrush) emin[b] = min_history;
+      if (history.max_strain >= er[b] && emax[b] < er[b]) break_time[b] = now;
+      emax[b] = history.max_strain;
+      if constexpr (kMinStrain) emin[b] = history.min_strain;
       f_prev[b] = force;
       l_prev[b] = length;
     }
     if constexpr (kEnergy) {
-      if constexpr (kCrush) {
-        sums.stored += law.stored_energy(strain, history, min_history, l0[b]);
-        sums.dissipated += law.dissipated_energy(history, min_history, l0[b]);
-      } else {
-        sums.stored += law.stored_energy(strain, history, l0[b]);
-        sums.dissipated += law.dissipated_energy(history, l0[b]);
-      }
+      sums.stored += bar.stored_energy(strain, history, l0[b]);
+      sums.dissipated += bar.dissipated_energy(history, l0[b]);
     }
     return force;
   };
@@ -404,24 +396,19 @@ bool Simulation::advance(bool record, bool commit) {
     for (const auto& f : forces_) offset += f.nodes.size();
     contact_forces(record || !commit, commit, offset);
     finish_particle_stress(commit);
-  } else if (net_.bars.crushable()) {
-    if (commit) {
-      if (record) {
-        bar_forces<true, true, true>();
-      } else {
-        bar_forces<false, true, true>();
-      }
-    } else {
-      bar_forces<true, false, true>();
-    }
-  } else if (commit) {
-    if (record) {
-      bar_forces<true, true, false>();
-    } else {
-      bar_forces<false, true, false>();
-    }
   } else {
-    bar_forces<true, false, false>();
+    // The network's law, chosen here once per step: bar_forces is compiled for its kernel.
+    visit_bar_law(net_.bars.law_settings, [&](const auto& law) {
+      if (commit) {
+        if (record) {
+          bar_forces<true, true>(law);
+        } else {
+          bar_forces<false, true>(law);
+        }
+      } else {
+        bar_forces<true, false>(law);
+      }
+    });
   }
 
   // Applied forces at t_n.
@@ -748,22 +735,11 @@ std::size_t Simulation::broken_bar_count() const {
 }
 
 std::size_t Simulation::crushed_bar_count() const {
-  std::size_t count = 0;
-  const Bars& bars = net_.bars;
-  for (std::size_t b = 0; b < state_.min_strain.size(); ++b) {
-    count += bars.law(b).crushed(state_.min_strain[b]);
-  }
-  return count;
+  return count_crushed_bars(net_.bars, state_);
 }
 
 std::vector<double> Simulation::bar_damage() const {
-  std::vector<double> d(net_.bars.size());
-  for (std::size_t b = 0; b < d.size(); ++b) d[b] = net_.bars.law(b).damage(state_.max_strain[b]);
-  // With compressive failure: the larger of the tensile and the compressive damage.
-  for (std::size_t b = 0; b < state_.min_strain.size(); ++b) {
-    d[b] = std::max(d[b], 1.0 - net_.bars.law(b).compressive_integrity(state_.min_strain[b]));
-  }
-  return d;
+  return bar_law_damage(net_.bars, state_);
 }
 
 }  // namespace ldem

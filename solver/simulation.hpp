@@ -118,8 +118,10 @@ class Simulation {
 
  private:
   bool advance(bool record, bool commit);
-  template <bool kEnergy, bool kCommit, bool kCrush>
-  void bar_forces();  // F = F_applied − F_int(x_n) into f_; energies per slab when kEnergy
+  // F = F_applied − F_int(x_n) into f_; energies per slab when kEnergy.  Law: the kernel of the
+  // network's bar law (constitutive/law_registry.hpp, visit_bar_law).
+  template <bool kEnergy, bool kCommit, class Law>
+  void bar_forces(const Law& law);
   // Particles (particle_dynamics.cpp): bonds (normal bar + beam modes) into f_ and the moments,
   // in the slab colouring; contacts and walls after, serially in key order.
   void setup_particles();

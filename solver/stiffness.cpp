@@ -26,8 +26,19 @@ SpMat assemble_stiffness(const Network& net, const std::vector<double>* max_stra
   std::vector<Eigen::Triplet<double>> triplets;
   triplets.reserve(36 * bars.size());
   const std::size_t first_mirror = net.first_mirror_bar();
+  // The law's tension integrity per bar, the law chosen once (law_registry.hpp).
+  std::vector<double> integrities;
+  if (max_strain != nullptr) {
+    integrities.resize(bars.size());
+    visit_bar_law(bars.law_settings, [&](const auto& law) {
+      for (std::size_t b = 0; b < bars.size(); ++b) {
+        const auto bar = law.at(bars.stiffness[b], bars.peak_strain[b], bars.ultimate_strain[b]);
+        integrities[b] = bar.tension_integrity(BarHistory{(*max_strain)[b], 0.0});
+      }
+    });
+  }
   for (std::size_t b = 0; b < bars.size(); ++b) {
-    const double integrity = max_strain == nullptr ? 1.0 : bars.law(b).integrity((*max_strain)[b]);
+    const double integrity = max_strain == nullptr ? 1.0 : integrities[b];
     if (integrity == 0.0) continue;
     const double k = bars.stiffness[b] / bars.rest_length[b] * integrity;
     const std::uint32_t na = bars.node_a[b], nb = bars.node_b[b];

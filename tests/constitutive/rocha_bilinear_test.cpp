@@ -1,16 +1,12 @@
-// Conformance of every registered bar law [docs/theory.md §2; force, energy and state checked
-// together], and the calibration of Rocha's bilinear law from material properties
-// (bar_calibration.hpp, nayfeh_hefzy.hpp) against Table 1 of Kosteski et al. (docs/theory.md §2).
+// Rocha's bilinear law (rocha_bilinear.hpp) beyond the conformance every registered law passes
+// (law_conformance_test.cpp): its calibration from material properties (bar_calibration.hpp,
+// nayfeh_hefzy.hpp) against Table 1 of Kosteski et al. (docs/theory.md §2), Petersson's
+// bilinear softening and compressive failure.
 #include "constitutive/rocha_bilinear.hpp"
 
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
-#include <set>
-#include <sstream>
-#include <stdexcept>
-#include <string>
-#include <vector>
 
 #include "constitutive/bar_calibration.hpp"
 #include "constitutive/law_registry.hpp"
@@ -19,243 +15,8 @@
 using ldem::RochaBilinear;
 
 namespace {
-
 constexpr double kRestLength = 5e-5;  // L0 [m]: the module size of Kosteski et al.
-
-struct SampleLaw {
-  std::string law_name;
-  std::size_t index;
-  RochaBilinear law;
-};
-
-// Every parameter set of every registered law.
-std::vector<SampleLaw> every_sample_law() {
-  std::vector<SampleLaw> out;
-  for (const auto& info : ldem::law_registry()) {
-    const auto samples = ldem::sample_laws(info.name);
-    for (std::size_t i = 0; i < samples.size(); ++i) out.push_back({info.name, i, samples[i]});
-  }
-  return out;
-}
-
-// The softening envelope written out again from docs/theory.md §2, independent of the header.
-double envelope_reference(const RochaBilinear& law, double strain) {
-  const double ea = law.stiffness, ep = law.peak_strain, er = law.ultimate_strain;
-  if (strain <= ep) return ea * strain;
-  if (strain >= er) return 0.0;
-  return ea * ep * (er - strain) / (er - ep);
-}
-
-// Strain at fraction t of the softening branch, ε_p + t·(ε_r − ε_p).
-double softening_strain(const RochaBilinear& law, double t) {
-  return law.peak_strain + t * (law.ultimate_strain - law.peak_strain);
-}
-
-std::string describe(const SampleLaw& s) {
-  std::ostringstream os;
-  os << s.law_name << " sample " << s.index << ": EA = " << s.law.stiffness
-     << " N, eps_p = " << s.law.peak_strain << ", eps_r = " << s.law.ultimate_strain;
-  return os.str();
-}
-
 }  // namespace
-
-TEST_CASE("law registry lists each law once with its documentation and admissible samples",
-          "[constitutive][rocha_bilinear][registry]") {
-  const auto& registry = ldem::law_registry();
-  REQUIRE(!registry.empty());
-  std::set<std::string> names;
-  for (const auto& info : registry) {
-    INFO("law " << info.name);
-    CHECK(names.insert(info.name).second);
-    CHECK(!info.summary.empty());
-    CHECK(!info.reference.empty());
-    CHECK(ldem::find_law(info.name) == &info);
-    const auto samples = ldem::sample_laws(info.name);
-    CHECK(!samples.empty());
-    for (const auto& law : samples) {
-      CHECK(law.stiffness > 0.0);
-      CHECK(law.peak_strain > 0.0);
-      CHECK(law.ultimate_strain > law.peak_strain);  // k_r > 1: no snap-back
-    }
-  }
-  CHECK(ldem::find_law("rocha_bilinear") != nullptr);
-  CHECK(ldem::find_law("rocha_bilinea") == nullptr);
-  CHECK_THROWS_AS(ldem::sample_laws("no_such_law"), std::invalid_argument);
-}
-
-TEST_CASE("bar force is dE/dstrain / L0 on the elastic and secant branches",
-          "[constitutive][rocha_bilinear][conformance]") {
-  // Stored energy is quadratic in ε on each branch, so the central difference has no truncation
-  // error; what is left is rounding, ~ 4·2^-53·E/(2h) against F ~ 2E/ε, i.e. ~ 1e-16·ε/h
-  // relative.  With h = 1e-4·|ε| that is ~ 1e-12; 1e-9 allows for it and still catches a wrong
-  // branch stiffness (an O(1) error).  Every ε ± h stays on one branch: |ε| ≥ 0.1·ε_p, and on the
-  // secant ε ≤ 0.7·ε_max, so ε + h < ε_max.
-  for (const auto& s : every_sample_law()) {
-    INFO(describe(s));
-    const auto& law = s.law;
-    for (const double max_strain :
-         {0.0, softening_strain(law, 0.3), softening_strain(law, 0.9), 1.5 * law.ultimate_strain}) {
-      const double reach = std::max(max_strain, law.peak_strain);
-      for (const double strain : {-2.0 * law.peak_strain, -0.1 * law.peak_strain, 0.1 * reach,
-                                  0.4 * reach, 0.7 * reach}) {
-        INFO("max strain " << max_strain << ", strain " << strain);
-        const double h = 1e-4 * std::abs(strain);
-        const double dE = law.stored_energy(strain + h, max_strain, kRestLength) -
-                          law.stored_energy(strain - h, max_strain, kRestLength);
-        double history = max_strain;
-        const double force = law.force(strain, history);
-        CHECK(history == std::max(max_strain, strain));
-        const double scale = law.stiffness * law.peak_strain;  // peak force
-        CHECK(force == Approx(dE / (2.0 * h) / kRestLength).epsilon(1e-9).margin(1e-12 * scale));
-      }
-    }
-  }
-}
-
-TEST_CASE("energy dissipated by monotonic loading to failure is the fracture work",
-          "[constitutive][rocha_bilinear][conformance]") {
-  // Drive ε from 0 to 1.2·ε_r in N equal steps through `force` (the hot-loop function, with its
-  // history), integrate W = Σ ½(F_i + F_i+1)·Δε·L0, and compare W − stored energy with
-  // `dissipated_energy(ε_max)` at every step and with ½·EA·ε_p·ε_r·L0 at the end.
-  // The envelope is piecewise linear, so the trapezoid rule is exact except in the step that
-  // holds a kink: a slope jump Δs at fraction θ of a step h errs by θ(1 − θ)·h²·Δs/2 ≤ h²·Δs/8.
-  // The jumps are EA·ε_r/(ε_r − ε_p) at ε_p and EA·ε_p/(ε_r − ε_p) at ε_r, so
-  //   |error| ≤ h²/8 · EA·(ε_r + ε_p)/(ε_r − ε_p) · L0,
-  // plus summation rounding, ≤ N·2^-53 ≈ 1e-12 relative (1e-10·W allowed).
-  const int steps = 10007;  // prime, so the kinks fall inside steps, not on step ends
-  for (const auto& s : every_sample_law()) {
-    INFO(describe(s));
-    const auto& law = s.law;
-    const double ep = law.peak_strain, er = law.ultimate_strain;
-    const double fracture_work = 0.5 * law.stiffness * ep * er * kRestLength;
-    const double h = 1.2 * er / steps;
-    const double kink_bound = h * h / 8.0 * law.stiffness * (er + ep) / (er - ep) * kRestLength;
-    const double tolerance = kink_bound + 1e-10 * fracture_work;
-    INFO("step " << h << ", trapezoid kink bound " << kink_bound << " J of " << fracture_work
-                 << " J");
-
-    double max_strain = 0.0, work = 0.0, previous_force = 0.0, previous_dissipation = 0.0;
-    int mismatches = 0, dissipation_decreases = 0;
-    for (int i = 1; i <= steps; ++i) {
-      const double strain = i * h;
-      const double force = law.force(strain, max_strain);
-      work += 0.5 * (previous_force + force) * h * kRestLength;
-      previous_force = force;
-      const double dissipated = work - law.stored_energy(strain, max_strain, kRestLength);
-      const double ledger = law.dissipated_energy(max_strain, kRestLength);
-      if (std::abs(dissipated - ledger) > tolerance) ++mismatches;
-      if (ledger < previous_dissipation) ++dissipation_decreases;
-      previous_dissipation = ledger;
-    }
-    CHECK(mismatches == 0);
-    CHECK(dissipation_decreases == 0);  // second law: damage never gives energy back
-    REQUIRE(law.broken(max_strain));
-    const double dissipated = work - law.stored_energy(max_strain, max_strain, kRestLength);
-    CHECK(std::abs(dissipated - fracture_work) <= tolerance);
-    CHECK(law.fracture_work(kRestLength) == Approx(fracture_work).epsilon(1e-15));
-    CHECK(law.dissipated_energy(max_strain, kRestLength) == Approx(fracture_work).epsilon(1e-14));
-  }
-}
-
-TEST_CASE("damage is irreversible and unloading and reloading follow the secant",
-          "[constitutive][rocha_bilinear][conformance]") {
-  // Relative 1e-12: the secant force ε·F_env(ε_max)/ε_max is a few roundings away from the
-  // reference written here in a different order.
-  constexpr double tight = 1e-12;
-  for (const auto& s : every_sample_law()) {
-    INFO(describe(s));
-    const auto& law = s.law;
-    const double ea = law.stiffness, ep = law.peak_strain;
-    const double first = softening_strain(law, 0.4), second = softening_strain(law, 0.8);
-
-    // Load to `first` on the envelope.
-    double max_strain = 0.0;
-    for (int i = 1; i <= 100; ++i) {
-      const double strain = first * (i / 100.0);
-      const double before = max_strain;
-      CHECK(law.force(strain, max_strain) ==
-            Approx(envelope_reference(law, strain)).epsilon(tight));
-      CHECK(max_strain >= before);
-    }
-    REQUIRE(max_strain == first);
-    const double secant = envelope_reference(law, first) / first;
-    const double dissipated = law.dissipated_energy(max_strain, kRestLength);
-    CHECK(dissipated > 0.0);
-    CHECK(law.damage(max_strain) == Approx(1.0 - secant / ea).epsilon(tight));
-
-    // Unload to −ε_p and reload to `first`: the secant both ways, compression elastic; the
-    // history and the dissipated energy stay put.
-    std::vector<double> cycle;
-    for (int i = 100; i >= -50; --i) cycle.push_back(first * (i / 100.0));
-    for (int i = -50; i <= 100; ++i) cycle.push_back(first * (i / 100.0));
-    for (const double strain : cycle) {
-      INFO("strain " << strain);
-      const double expected = strain < 0.0 ? ea * strain : secant * strain;
-      CHECK(law.force(strain, max_strain) == Approx(expected).epsilon(tight).margin(1e-300));
-      CHECK(max_strain == first);
-      CHECK(law.dissipated_energy(max_strain, kRestLength) == dissipated);
-    }
-    // Back on the envelope at `first`, then past it the envelope again, up to `second`.
-    CHECK(law.force(first, max_strain) == Approx(envelope_reference(law, first)).epsilon(tight));
-    for (int i = 1; i <= 100; ++i) {
-      const double strain = first + (second - first) * (i / 100.0);
-      CHECK(law.force(strain, max_strain) ==
-            Approx(envelope_reference(law, strain)).epsilon(tight));
-      CHECK(max_strain == strain);
-    }
-    CHECK(law.dissipated_energy(max_strain, kRestLength) > dissipated);
-    // Unloading from `second` uses the new, softer secant: less force than the old one.
-    const double probe = 0.5 * first;
-    const double softer = law.force(probe, max_strain);
-    CHECK(softer ==
-          Approx(probe * envelope_reference(law, max_strain) / max_strain).epsilon(tight));
-    CHECK(softer < secant * probe);
-    CHECK(ep < first);  // the branch under test really is the softening one
-  }
-}
-
-TEST_CASE("a broken bar carries no tension whatever the strain",
-          "[constitutive][rocha_bilinear][conformance]") {
-  for (const auto& s : every_sample_law()) {
-    INFO(describe(s));
-    const auto& law = s.law;
-    const double er = law.ultimate_strain;
-    double max_strain = 0.0;
-    CHECK_FALSE(law.broken(max_strain));
-    (void)law.force(1.05 * er, max_strain);
-    REQUIRE(law.broken(max_strain));
-    CHECK(law.damage(max_strain) == 1.0);
-    for (const double strain : {1e-9 * er, 0.1 * er, 0.99 * er, er, 1.05 * er, 2.0 * er}) {
-      INFO("strain " << strain);
-      // Exactly zero, not small: a broken bar must not pull its nodes at all.
-      CHECK(law.force(strain, max_strain) == 0.0);
-      CHECK(law.stored_energy(strain, max_strain, kRestLength) == 0.0);
-    }
-    CHECK(max_strain == 2.0 * er);  // the history still records the largest strain
-  }
-}
-
-TEST_CASE("compression is elastic whatever the tensile history even once broken",
-          "[constitutive][rocha_bilinear][conformance]") {
-  for (const auto& s : every_sample_law()) {
-    INFO(describe(s));
-    const auto& law = s.law;
-    for (const double history :
-         {0.0, 0.5 * law.peak_strain, softening_strain(law, 0.5), 1.5 * law.ultimate_strain}) {
-      for (const double strain :
-           {-1e-3 * law.peak_strain, -law.peak_strain, -10.0 * law.ultimate_strain}) {
-        INFO("max strain " << history << ", strain " << strain);
-        double max_strain = history;
-        // One multiplication each side: bit-identical.
-        CHECK(law.force(strain, max_strain) == law.stiffness * strain);
-        CHECK(max_strain == history);
-        CHECK(law.stored_energy(strain, max_strain, kRestLength) ==
-              Approx(0.5 * law.stiffness * strain * strain * kRestLength).epsilon(1e-15));
-      }
-    }
-  }
-}
 
 // ---- calibration: Kosteski et al. Table 1 (PMMA) -------------------------------------------
 
@@ -338,8 +99,8 @@ TEST_CASE("Kosteski et al. Table 1 gives k_r = 2.4176 for longitudinal bars and 
   // The registry's conformance samples are these very bars.
   const auto samples = ldem::sample_laws("rocha_bilinear");
   REQUIRE(samples.size() >= 2);
-  CHECK(samples[0].ultimate_strain == longitudinal.ultimate_strain);
-  CHECK(samples[1].ultimate_strain == diagonal.ultimate_strain);
+  CHECK(samples[0].bar.ultimate_strain == longitudinal.ultimate_strain);
+  CHECK(samples[1].bar.ultimate_strain == diagonal.ultimate_strain);
 }
 
 TEST_CASE("calibrated bars dissipate G_f A_f: EA eps_p eps_r L / 2 = G_f A_f",

@@ -191,7 +191,7 @@ TEST_CASE("case file: a complete case lands in the right fields", "[io][case]") 
   CHECK(s.lattice.symmetry[1].side == 1);
 
   const ldem::MaterialSpec& m = s.material;
-  CHECK(m.law == "rocha_bilinear");
+  CHECK(bar_law_name(m.law_settings) == "rocha_bilinear");
   CHECK(m.young_modulus.is_constant());
   CHECK(m.young_modulus.value == 3.24e9);
   CHECK(m.poisson_ratio == 0.25);
@@ -263,7 +263,7 @@ TEST_CASE("case file: defaults of a minimal case", "[io][case]") {
   CHECK(s.lattice.origin == std::array<double, 3>{0.0, 0.0, 0.0});
   CHECK_FALSE(s.lattice.plane_strain);
   CHECK(s.lattice.cutouts.empty());
-  CHECK(s.material.law == "rocha_bilinear");
+  CHECK(bar_law_name(s.material.law_settings) == "rocha_bilinear");
   CHECK(s.material.poisson_ratio == 0.25);
   CHECK(s.material.failure_factor.value == 1000.0);
   CHECK(s.material.peak_strain.value == 0.0);

@@ -21,8 +21,8 @@ LatticeModel crushable_plate(double c, int modules = 10) {
   spec.plane_strain = true;
   MaterialSpec mat = test::pmma();
   mat.ultimate_ratio = FieldSpec::constant_value(3.0);  // k_r = 3
-  mat.compressive_strength_ratio = c;
-  mat.compressive_fracture_energy_ratio = c * c;  // g = c²: ε_rc/ε_pc = k_r, the tension's shape
+  // g = c²: ε_rc/ε_pc = k_r, the tension's shape
+  mat.law_settings = RochaBilinearLaw::Settings{1.0, 0.0, c, c * c};
   return build_cubic_lattice(spec, mat);
 }
 

@@ -340,56 +340,66 @@ TEST_CASE("a prismatic block pulled apart dissipates G_f per unit crack area",
   // energy at the peak (½·E·ε_p²·L ≈ 25 J/m² per module of length) than the crack plane
   // dissipates (176 J/m²), or the rupture is a snap-back whose surplus overloads the bars next to
   // the crack (measured with 12 modules: 1.33–1.38·G_f·A).
-  for (double lc : {5e-5, 2.5e-5}) {
-    const int n = 3;
-    MaterialSpec mat = test::pmma();
-    const double gf = 352.3, weak_gf = 0.5 * gf;
-    mat.peak_strain = FieldSpec::constant_value(0.0);
-    // R_f giving ε_p = 0.025 at G_f = 352.3 J/m² (the PMMA of Kosteski et al.).
-    mat.failure_factor = FieldSpec::constant_value(0.025 / std::sqrt(gf / ((1 - 0.0625) * kE)));
-    mat.fracture_energy.kind = FieldSpec::Kind::tabulated;
-    mat.fracture_energy.axis = 0;
-    mat.fracture_energy.positions = {0.0,      2.9 * lc, 3.0 * lc, 3.5 * lc,
-                                     3.6 * lc, 4.4 * lc, 4.5 * lc, 6 * lc};
-    mat.fracture_energy.values = {gf, gf, weak_gf, weak_gf, gf, gf, 2.5 * gf, 2.5 * gf};
-    const LatticeModel m =
-        build_cubic_lattice(with_mirrors(test::box(6, n, n, lc), {{0, 0}, {1, 0}, {2, 0}}), mat);
-    const double length = 6 * lc;
-    const double v = 0.02 * kC0 * 0.025;  // reaches ε_p·L in ~50 wave transits of the bar
-    SolverSettings s;
-    s.damping = 0.05 * kC0 / length;
-    std::vector<PrescribedMotion> bc = mirrors(m);
-    bc.push_back(pull(m, "x_max", 0, v, 5 * length / kC0));
-    Simulation sim(m.network, s, bc, {}, {}, 2);
-    const double end = 3.0 * 0.06 * length / v;  // well past ε_r of the whole bar
-    while (sim.state().time < end) REQUIRE(sim.step());
-    sim.measure();
-    const double area = n * n * lc * lc;
-    const double total = sim.last_ledger().fracture;
-    // What the bars of the weak crack plane dissipated (the law's own energy of each bar).
-    double plane = 0.0;
-    for (std::size_t b = 0; b < m.network.bars.size(); ++b) {
-      const double mx = 0.5 * (m.network.nodes.x[m.network.bars.node_a[b]] +
-                               m.network.nodes.x[m.network.bars.node_b[b]]);
-      if (mx > 2.95 * lc && mx < 3.55 * lc && m.network.bars.kind[b] != BarKind::mirror) {
-        plane += m.network.bars.law(b).dissipated_energy(sim.state().max_strain[b],
-                                                         m.network.bars.rest_length[b]);
-      }
+  // Every registered law, with its defaults (constitutive/law_registry.hpp): each must spend its
+  // G_f·A_f, whatever the shape of its softening.
+  for (const LawInfo& law : law_registry())
+    for (double lc : {5e-5, 2.5e-5}) {
+      const int n = 3;
+      MaterialSpec mat = test::pmma();
+      mat.law_settings = law.defaults;
+      const double gf = 352.3, weak_gf = 0.5 * gf;
+      mat.peak_strain = FieldSpec::constant_value(0.0);
+      // R_f giving ε_p = 0.025 at G_f = 352.3 J/m² (the PMMA of Kosteski et al.).
+      mat.failure_factor = FieldSpec::constant_value(0.025 / std::sqrt(gf / ((1 - 0.0625) * kE)));
+      mat.fracture_energy.kind = FieldSpec::Kind::tabulated;
+      mat.fracture_energy.axis = 0;
+      mat.fracture_energy.positions = {0.0,      2.9 * lc, 3.0 * lc, 3.5 * lc,
+                                       3.6 * lc, 4.4 * lc, 4.5 * lc, 6 * lc};
+      mat.fracture_energy.values = {gf, gf, weak_gf, weak_gf, gf, gf, 2.5 * gf, 2.5 * gf};
+      const LatticeModel m =
+          build_cubic_lattice(with_mirrors(test::box(6, n, n, lc), {{0, 0}, {1, 0}, {2, 0}}), mat);
+      const double length = 6 * lc;
+      const double v = 0.02 * kC0 * 0.025;  // reaches ε_p·L in ~50 wave transits of the bar
+      SolverSettings s;
+      s.damping = 0.05 * kC0 / length;
+      std::vector<PrescribedMotion> bc = mirrors(m);
+      bc.push_back(pull(m, "x_max", 0, v, 5 * length / kC0));
+      Simulation sim(m.network, s, bc, {}, {}, 2);
+      // Well past ε_u of the whole bar (0.06 for the linear law, 0.105 for the exponential one).
+      const double end = 3.0 * 0.06 * length / v;
+      while (sim.state().time < end) REQUIRE(sim.step());
+      sim.measure();
+      const double area = n * n * lc * lc;
+      const double total = sim.last_ledger().fracture;
+      // What the bars of the weak crack plane dissipated (the law's own energy of each bar).
+      double plane = 0.0;
+      const Bars& bars = m.network.bars;
+      visit_bar_law(bars.law_settings, [&](const auto& kernel) {
+        for (std::size_t b = 0; b < bars.size(); ++b) {
+          const double mx =
+              0.5 * (m.network.nodes.x[bars.node_a[b]] + m.network.nodes.x[bars.node_b[b]]);
+          if (mx > 2.95 * lc && mx < 3.55 * lc && bars.kind[b] != BarKind::mirror) {
+            const auto bar =
+                kernel.at(bars.stiffness[b], bars.peak_strain[b], bars.ultimate_strain[b]);
+            plane += bar.dissipated_energy(BarHistory{sim.state().max_strain[b], 0.0},
+                                           bars.rest_length[b]);
+          }
+        }
+      });
+      const double expected = weak_gf * area;
+      INFO(law.name << ", Lc = " << lc << ": crack plane " << plane / expected << ", total "
+                    << total / expected << " of G_f A = " << expected << " J");
+      CHECK(plane == Approx(expected).epsilon(0.10));
+      // The total also holds the bars of the corner-node plane x = 3Lc that the crack detaches from
+      // the other side: the corner node is pulled by its weak x-edge bar and four weak diagonals
+      // and held by one x-edge bar 2→3, which can break first (measured 1.14–1.21·G_f·A over
+      // loading rates and damping, at both spacings).  At most those x-edge bars all break:
+      // c_A·Lc²·G_f per module with G_f = 2·G_f,weak, i.e. 0.278·G_f,weak·A more.
+      CHECK(total >= 0.95 * expected);
+      CHECK(total <= (1.0 + 2.0 * fracture_area_coefficient()) * expected);
+      WARN(law.name << ", Lc = " << lc << " m: crack-plane bars dissipate " << plane / expected
+                    << " G_f A, all bars " << total / expected << " G_f A");
     }
-    const double expected = weak_gf * area;
-    INFO("Lc = " << lc << ": crack plane " << plane / expected << ", total " << total / expected
-                 << " of G_f A = " << expected << " J");
-    CHECK(plane == Approx(expected).epsilon(0.10));
-    // The total also holds the bars of the corner-node plane x = 3Lc that the crack detaches from
-    // the other side: the corner node is pulled by its weak x-edge bar and four weak diagonals and
-    // held by one x-edge bar 2→3, which can break first (measured 1.14–1.21·G_f·A over loading
-    // rates and damping, at both spacings).  At most those x-edge bars all break: c_A·Lc²·G_f per
-    // module with G_f = 2·G_f,weak, i.e. 0.278·G_f,weak·A more.
-    CHECK(total >= 0.95 * expected);
-    CHECK(total <= (1.0 + 2.0 * fracture_area_coefficient()) * expected);
-    WARN("Lc = " << lc << " m: crack-plane bars dissipate " << plane / expected
-                 << " G_f A, all bars " << total / expected << " G_f A");
-  }
 }
 
 TEST_CASE("gauge readings are taken at the time of the ledger", "[solver]") {

@@ -47,8 +47,9 @@ struct WeakPlaneBlock {
   int n = 3;
   LatticeModel model;
   std::vector<PrescribedMotion> bc;
-  WeakPlaneBlock() {
+  explicit WeakPlaneBlock(const BarLawSettings& law = {}) {
     MaterialSpec mat = test::pmma();
+    mat.law_settings = law;
     mat.peak_strain = FieldSpec::constant_value(0.0);
     mat.failure_factor = FieldSpec::constant_value(0.025 / std::sqrt(gf / ((1 - 0.0625) * kE)));
     mat.fracture_energy.kind = FieldSpec::Kind::tabulated;
@@ -65,13 +66,18 @@ struct WeakPlaneBlock {
   // The law's dissipation in the bars of the weak plane.
   [[nodiscard]] double plane_dissipation(const State& state) const {
     const Network& net = model.network;
+    const Bars& bars = net.bars;
     double plane = 0.0;
-    for (std::size_t b = 0; b < net.bars.size(); ++b) {
-      const double mx = 0.5 * (net.nodes.x[net.bars.node_a[b]] + net.nodes.x[net.bars.node_b[b]]);
-      if (mx > 2.95 * lc && mx < 3.55 * lc && net.bars.kind[b] != BarKind::mirror) {
-        plane += net.bars.law(b).dissipated_energy(state.max_strain[b], net.bars.rest_length[b]);
+    visit_bar_law(bars.law_settings, [&](const auto& kernel) {
+      for (std::size_t b = 0; b < bars.size(); ++b) {
+        const double mx = 0.5 * (net.nodes.x[bars.node_a[b]] + net.nodes.x[bars.node_b[b]]);
+        if (mx > 2.95 * lc && mx < 3.55 * lc && bars.kind[b] != BarKind::mirror) {
+          const auto bar =
+              kernel.at(bars.stiffness[b], bars.peak_strain[b], bars.ultimate_strain[b]);
+          plane += bar.dissipated_energy(BarHistory{state.max_strain[b], 0.0}, bars.rest_length[b]);
+        }
       }
-    }
+    });
     return plane;
   }
 };
@@ -138,34 +144,38 @@ TEST_CASE("quasi-static pull to failure dissipates the crack plane's G_f A",
   // step (the block snaps back locally as the plane's bars soften), and the elastic energy
   // released in that jump — dissipated dynamically in a real test — is the difference (measured:
   // W − U = 1.75 G_f·A against 1.08 G_f·A for the law's dissipation).  Under a CMOD-type control
-  // that follows the softening, the two agree (validation/quasi_static).
-  const WeakPlaneBlock block;
-  const double lc = block.lc, weak_gf = block.weak_gf;
-  const int n = block.n;
-  const LatticeModel& m = block.model;
-  const std::vector<PrescribedMotion>& bc = block.bc;
-  QuasiStaticSettings s;
-  s.steps = 400;
-  s.control_nodes = m.node_sets.at("x_max");
-  s.control_component = 0;
-  s.final_control = 0.15 * 6 * lc;  // past ε_r of the weak plane's bars
-  QuasiStaticSolver qs(m.network, s, bc, {}, {});
-  while (!qs.finished()) qs.advance();
-  const double plane = block.plane_dissipation(qs.state());
-  const double expected = weak_gf * n * n * lc * lc;
-  const EnergyLedger& e = qs.ledger();
-  INFO("crack plane " << plane / expected << ", law total " << e.fracture_law / expected
-                      << ", W - U " << e.fracture / expected << " of G_f A");
-  CHECK(plane == Approx(expected).epsilon(0.10));
-  // 1e-6 of the work: the round-off of 400 trapezoidal increments, far below any snap loss.
-  CHECK(e.fracture >= e.fracture_law - 1e-6 * e.max_external_work);
-  // And the law's total stays within the mechanism bound of the explicit test (corner nodes
-  // detached by their x-edge bars: at most 2·c_A more).
-  CHECK(e.fracture_law <= (1.0 + 2.0 * fracture_area_coefficient()) * expected);
-  // The reaction has fallen to (nearly) nothing: the block is cut.
-  CHECK(std::abs(qs.reading().reaction.back()) < 1e-3 * kE * n * n * lc * lc * 0.025);
-  WARN("quasi-static: crack-plane bars " << plane / expected << " G_f A, all bars "
-                                         << e.fracture_law / expected << " G_f A");
+  // that follows the softening, the two agree (validation/quasi_static).  Every registered law,
+  // with its defaults (constitutive/law_registry.hpp).
+  for (const LawInfo& law : law_registry()) {
+    INFO("law " << law.name);
+    const WeakPlaneBlock block(law.defaults);
+    const double lc = block.lc, weak_gf = block.weak_gf;
+    const int n = block.n;
+    const LatticeModel& m = block.model;
+    const std::vector<PrescribedMotion>& bc = block.bc;
+    QuasiStaticSettings s;
+    s.steps = 400;
+    s.control_nodes = m.node_sets.at("x_max");
+    s.control_component = 0;
+    s.final_control = 0.15 * 6 * lc;  // past ε_u of the weak plane's bars (0.06 linear, 0.105 exp.)
+    QuasiStaticSolver qs(m.network, s, bc, {}, {});
+    while (!qs.finished()) qs.advance();
+    const double plane = block.plane_dissipation(qs.state());
+    const double expected = weak_gf * n * n * lc * lc;
+    const EnergyLedger& e = qs.ledger();
+    INFO("crack plane " << plane / expected << ", law total " << e.fracture_law / expected
+                        << ", W - U " << e.fracture / expected << " of G_f A");
+    CHECK(plane == Approx(expected).epsilon(0.10));
+    // 1e-6 of the work: the round-off of 400 trapezoidal increments, far below any snap loss.
+    CHECK(e.fracture >= e.fracture_law - 1e-6 * e.max_external_work);
+    // And the law's total stays within the mechanism bound of the explicit test (corner nodes
+    // detached by their x-edge bars: at most 2·c_A more).
+    CHECK(e.fracture_law <= (1.0 + 2.0 * fracture_area_coefficient()) * expected);
+    // The reaction has fallen to (nearly) nothing: the block is cut.
+    CHECK(std::abs(qs.reading().reaction.back()) < 1e-3 * kE * n * n * lc * lc * 0.025);
+    WARN("quasi-static, " << law.name << ": crack-plane bars " << plane / expected
+                          << " G_f A, all bars " << e.fracture_law / expected << " G_f A");
+  }
 }
 
 TEST_CASE("quasi-static event steps change nothing where no bar peaks, and keep the energy bound",
