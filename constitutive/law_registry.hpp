@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "constitutive/bar_law.hpp"
+#include "constitutive/exponential_softening.hpp"
 #include "constitutive/rocha_bilinear_law.hpp"
 
 namespace ldem {
@@ -29,7 +30,7 @@ struct LawList {
 };
 
 // The registry: every bar law, in a fixed order (the first is the default).
-using RegisteredLaws = LawList<RochaBilinearLaw>;
+using RegisteredLaws = LawList<RochaBilinearLaw, ExponentialSoftening>;
 
 // Law-wide settings of a network's law; the alternative says which law.
 using BarLawSettings = RegisteredLaws::Settings;
