@@ -1,5 +1,5 @@
 // Material fields: constant, linear, tabulated, Weibull random field [docs/theory.md §4].
-#include "constitutive/material_field.hpp"
+#include "material_field.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -24,7 +24,7 @@
 #include <utility>
 #include <vector>
 
-#include "network/network.hpp"
+#include "../network/network.hpp"
 
 namespace ldem {
 

@@ -94,8 +94,7 @@ TEST_CASE("diagonals to free-surface corners are weaker with the same rigidity a
   SECTION("with compressive failure the diagonals keep the bulk strength") {
     // ε_pc = −c·ε_p follows ε_p: a weaker surface diagonal would crush early too.
     MaterialSpec mat = test::pmma();
-    mat.compressive_strength_ratio = 8.0;
-    mat.compressive_fracture_energy_ratio = 100.0;
+    mat.law_settings = RochaBilinearLaw::Settings{1.0, 0.0, 8.0, 100.0};
     LatticeSpec spec = test::box(2, 2, 2, lc);
     spec.free_surface_calibration = true;
     const LatticeModel m = build_cubic_lattice(spec, mat);
