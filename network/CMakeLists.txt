@@ -3,4 +3,4 @@
 file(GLOB LDEM_NETWORK_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(ldem_network STATIC ${LDEM_NETWORK_SOURCES})
 target_include_directories(ldem_network PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(ldem_network PUBLIC ldem_constitutive PRIVATE ldem_warnings)
+target_link_libraries(ldem_network PUBLIC ldem_constitutive PRIVATE OpenMP::OpenMP_CXX ldem_warnings)

@@ -55,17 +55,37 @@ void Bars::reserve(std::size_t n) {
   kind.reserve(n);
 }
 
+void Bars::resize(std::size_t n) {
+  node_a.resize(n);
+  node_b.resize(n);
+  rest_length.resize(n);
+  inverse_rest_length.resize(n);
+  stiffness.resize(n);
+  peak_strain.resize(n);
+  ultimate_strain.resize(n);
+  fracture_area.resize(n);
+  kind.resize(n);
+}
+
+void Bars::set(std::size_t i, std::uint32_t a, std::uint32_t b, double length,
+               const RochaBilinear& law, double area, BarKind k) {
+  node_a[i] = a;
+  node_b[i] = b;
+  rest_length[i] = length;
+  inverse_rest_length[i] = 1.0 / length;
+  stiffness[i] = law.stiffness;
+  peak_strain[i] = law.peak_strain;
+  ultimate_strain[i] = law.ultimate_strain;
+  fracture_area[i] = area;
+  kind[i] = k;
+}
+
+// One place that says what a bar's columns hold: set().
 void Bars::add(std::uint32_t a, std::uint32_t b, double length, const RochaBilinear& law,
                double area, BarKind k) {
-  node_a.push_back(a);
-  node_b.push_back(b);
-  rest_length.push_back(length);
-  inverse_rest_length.push_back(1.0 / length);
-  stiffness.push_back(law.stiffness);
-  peak_strain.push_back(law.peak_strain);
-  ultimate_strain.push_back(law.ultimate_strain);
-  fracture_area.push_back(area);
-  kind.push_back(k);
+  const std::size_t i = size();
+  resize(i + 1);
+  set(i, a, b, length, law, area, k);
 }
 
 void Network::update_bounding_box() {
@@ -83,11 +103,18 @@ void Network::update_bounding_box() {
 }
 
 namespace {
+// Below this many bars one thread does it all (a parallel region costs microseconds).
+constexpr std::size_t kParallelBars = 20000;
+
+// v[i] ← v[order[i]] through `scratch`, which then holds v's old storage (already paged in) for
+// the next column of the same type.
 template <class T>
-void permute(std::vector<T>& v, const std::vector<std::size_t>& order) {
-  std::vector<T> out(v.size());
-  for (std::size_t i = 0; i < order.size(); ++i) out[i] = v[order[i]];
-  v.swap(out);
+void permute(std::vector<T>& v, const std::vector<std::size_t>& order, std::vector<T>& scratch) {
+  const std::size_t n = order.size();
+  scratch.resize(n);
+#pragma omp parallel for schedule(static) if (n >= kParallelBars)
+  for (std::size_t i = 0; i < n; ++i) scratch[i] = v[order[i]];
+  v.swap(scratch);
 }
 }  // namespace
 
@@ -115,7 +142,9 @@ void Network::arrange_slabs() {
     if (box_max[d] - box_min[d] > box_max[axis] - box_min[axis]) axis = d;
   }
   const std::vector<double>& c = axis == 0 ? nodes.x : (axis == 1 ? nodes.y : nodes.z);
+  const bool parallel = nb >= kParallelBars;
   double longest = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : longest) if (parallel)
   for (std::size_t i = 0; i < nb; ++i) {
     longest = std::max(longest, std::abs(c[bars.node_b[i]] - c[bars.node_a[i]]));
   }
@@ -124,6 +153,7 @@ void Network::arrange_slabs() {
   const double extent = box_max[axis] - box_min[axis];
   const std::size_t slabs = std::max<std::size_t>(1, static_cast<std::size_t>(extent / width));
   std::vector<std::size_t> slab_of(nb);
+#pragma omp parallel for schedule(static) if (parallel)
   for (std::size_t i = 0; i < nb; ++i) {
     const double mid = 0.5 * (c[bars.node_a[i]] + c[bars.node_b[i]]) - box_min[axis];
     slab_of[i] = std::min(slabs - 1, static_cast<std::size_t>(std::max(0.0, mid / width)));
@@ -142,23 +172,28 @@ void Network::arrange_slabs() {
       throw std::logic_error("network: slab colouring failed at node " + std::to_string(n));
     }
   }
-  std::vector<std::size_t> order(nb);
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return slab_of[a] < slab_of[b]; });
-  permute(bars.node_a, order);
-  permute(bars.node_b, order);
-  permute(bars.rest_length, order);
-  permute(bars.inverse_rest_length, order);
-  permute(bars.stiffness, order);
-  permute(bars.peak_strain, order);
-  permute(bars.ultimate_strain, order);
-  permute(bars.fracture_area, order);
-  permute(bars.kind, order);
-  permute(initial_max_strain, order);
+  // Stable counting sort by slab: within a slab the bars keep their built order.
   bars.slab_begin.assign(slabs + 1, 0);
   for (std::size_t i = 0; i < nb; ++i) ++bars.slab_begin[slab_of[i] + 1];
   for (std::size_t s = 0; s < slabs; ++s) bars.slab_begin[s + 1] += bars.slab_begin[s];
+  std::vector<std::size_t> order(nb);
+  {
+    std::vector<std::size_t> next(bars.slab_begin.begin(), bars.slab_begin.end() - 1);
+    for (std::size_t i = 0; i < nb; ++i) order[next[slab_of[i]]++] = i;
+  }
+  std::vector<std::uint32_t> scratch_index;
+  permute(bars.node_a, order, scratch_index);
+  permute(bars.node_b, order, scratch_index);
+  std::vector<double> scratch;
+  permute(bars.rest_length, order, scratch);
+  permute(bars.inverse_rest_length, order, scratch);
+  permute(bars.stiffness, order, scratch);
+  permute(bars.peak_strain, order, scratch);
+  permute(bars.ultimate_strain, order, scratch);
+  permute(bars.fracture_area, order, scratch);
+  permute(initial_max_strain, order, scratch);
+  std::vector<BarKind> scratch_kind;
+  permute(bars.kind, order, scratch_kind);
 }
 
 std::size_t Network::memory_bytes() const {

@@ -62,6 +62,10 @@ struct Bars {
   void reserve(std::size_t n);
   void add(std::uint32_t a, std::uint32_t b, double length, const RochaBilinear& law, double area,
            BarKind k);
+  // For a builder that fills index ranges in parallel: resize every column, then set bar i.
+  void resize(std::size_t n);
+  void set(std::size_t i, std::uint32_t a, std::uint32_t b, double length, const RochaBilinear& law,
+           double area, BarKind k);
 };
 
 // Mirror bars.  A bar that crosses a mirror-symmetry plane joins a node to its own image; the
