@@ -141,6 +141,8 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
   };
 
   // ---- nodes, x-slowest: corner plane i, then the centres of module layer i ---------------
+  // Reserved for the full box (corners + centres); cut-outs only remove nodes.
+  net.nodes.reserve(corner_count + static_cast<std::size_t>(nx) * ny * nz);
   const double half_cell_mass_factor = 0.5 * lc * lc * lc;  // ½·Lc³, times ρ
   for (int i = 0; i <= nx; ++i) {
     for (int j = 0; j <= ny; ++j)
@@ -182,12 +184,17 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
   const NayfehHefzy nh = NayfehHefzy::from_poisson(mat.poisson_ratio);
   const double ca = fracture_area_coefficient();
   const double diag_ratio = nh.diagonal_factor() / nh.longitudinal_factor();
-  std::size_t snapback = 0;
-  double worst_kr = std::numeric_limits<double>::infinity();
-  // Compressive failure: bars whose crushing branch would snap back (ε_rc > ε_pc), and the
-  // smallest crushing-energy ratio g that would admit them all (g ≥ c²·ε_p/span).
-  std::size_t crush_snapback = 0;
-  double needed_energy_ratio = 0.0;
+  // What the bar calibration found, tallied per thread and merged (sums, min, max: the same
+  // whatever the thread count).
+  struct Tally {
+    std::size_t snapback = 0;
+    double worst_kr = std::numeric_limits<double>::infinity();
+    // Compressive failure: bars whose crushing branch would snap back (ε_rc > ε_pc), and the
+    // smallest crushing-energy ratio g that would admit them all (g ≥ c²·ε_p/span).
+    std::size_t crush_snapback = 0;
+    double needed_energy_ratio = 0.0;
+    std::array<std::size_t, 3> bars_by_kind{};
+  };
   const auto& X = net.nodes;
 
   // The material of a bar, from the fields at its midpoint.
@@ -211,7 +218,8 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
     }
     return m;
   };
-  auto add_bar = [&](std::uint32_t a, std::uint32_t b, BarKind kind, double weight) {
+  auto set_bar = [&](std::size_t index, std::uint32_t a, std::uint32_t b, BarKind kind,
+                     double weight, Tally& tally) {
     const double dx = X.x[b] - X.x[a], dy = X.y[b] - X.y[a], dz = X.z[b] - X.z[a];
     const double length = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double mx = 0.5 * (X.x[a] + X.x[b]), my = 0.5 * (X.y[a] + X.y[b]),
@@ -226,8 +234,8 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
     RochaBilinear law = calibrate_bar(m, g);
     const double kr = ultimate_ratio(law);
     if (!(kr >= 1.0)) {
-      ++snapback;
-      worst_kr = std::min(worst_kr, kr);
+      ++tally.snapback;
+      tally.worst_kr = std::min(tally.worst_kr, kr);
     }
     if (mat.bilinear_softening) {
       law.ultimate_strain = bilinear_ultimate_strain(
@@ -237,16 +245,17 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
       const double c = mat.compressive_strength_ratio;
       const double need = c * c * law.peak_strain / law.tensile_span();
       if (mat.compressive_fracture_energy_ratio < need) {
-        ++crush_snapback;
-        needed_energy_ratio = std::max(needed_energy_ratio, need);
+        ++tally.crush_snapback;
+        tally.needed_energy_ratio = std::max(tally.needed_energy_ratio, need);
       }
     }
-    net.bars.add(a, b, length, law, g.fracture_area, kind);
-    ++model.bars_by_kind[static_cast<int>(kind)];
+    net.bars.set(index, a, b, length, law, g.fracture_area, kind);
+    ++tally.bars_by_kind[static_cast<int>(kind)];
   };
 
-  // Edge bars: weight = kept modules sharing the edge / 4.
-  for (int i = 0; i <= nx; ++i)
+  // The bars of corner plane i (edge bars, weight = kept modules sharing the edge / 4), then of
+  // module layer i (centre-to-centre bars and diagonals), in this order; emit(a, b, kind, weight).
+  auto edge_bars_of_plane = [&](int i, auto&& emit) {
     for (int j = 0; j <= ny; ++j)
       for (int k = 0; k <= nz; ++k) {
         const std::uint32_t a = corner_id[corner_index(i, j, k)];
@@ -254,33 +263,85 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
         if (i < nx) {
           const int s =
               kept(i, j - 1, k - 1) + kept(i, j, k - 1) + kept(i, j - 1, k) + kept(i, j, k);
-          if (s > 0) add_bar(a, corner_id[corner_index(i + 1, j, k)], BarKind::edge, s / 4.0);
+          if (s > 0) emit(a, corner_id[corner_index(i + 1, j, k)], BarKind::edge, s / 4.0);
         }
         if (j < ny) {
           const int s =
               kept(i - 1, j, k - 1) + kept(i, j, k - 1) + kept(i - 1, j, k) + kept(i, j, k);
-          if (s > 0) add_bar(a, corner_id[corner_index(i, j + 1, k)], BarKind::edge, s / 4.0);
+          if (s > 0) emit(a, corner_id[corner_index(i, j + 1, k)], BarKind::edge, s / 4.0);
         }
         if (k < nz) {
           const int s =
               kept(i - 1, j - 1, k) + kept(i, j - 1, k) + kept(i - 1, j, k) + kept(i, j, k);
-          if (s > 0) add_bar(a, corner_id[corner_index(i, j, k + 1)], BarKind::edge, s / 4.0);
+          if (s > 0) emit(a, corner_id[corner_index(i, j, k + 1)], BarKind::edge, s / 4.0);
         }
       }
-  // Centre-to-centre bars and diagonals.
-  for (int i = 0; i < nx; ++i)
+  };
+  auto module_bars_of_layer = [&](int i, auto&& emit) {
     for (int j = 0; j < ny; ++j)
       for (int k = 0; k < nz; ++k) {
         if (!kept(i, j, k)) continue;
         const std::uint32_t c = centre_id[mod_index(i, j, k)];
-        if (kept(i + 1, j, k)) add_bar(c, centre_id[mod_index(i + 1, j, k)], BarKind::centre, 1.0);
-        if (kept(i, j + 1, k)) add_bar(c, centre_id[mod_index(i, j + 1, k)], BarKind::centre, 1.0);
-        if (kept(i, j, k + 1)) add_bar(c, centre_id[mod_index(i, j, k + 1)], BarKind::centre, 1.0);
+        if (kept(i + 1, j, k)) emit(c, centre_id[mod_index(i + 1, j, k)], BarKind::centre, 1.0);
+        if (kept(i, j + 1, k)) emit(c, centre_id[mod_index(i, j + 1, k)], BarKind::centre, 1.0);
+        if (kept(i, j, k + 1)) emit(c, centre_id[mod_index(i, j, k + 1)], BarKind::centre, 1.0);
         for (int a = 0; a <= 1; ++a)
           for (int b = 0; b <= 1; ++b)
             for (int d = 0; d <= 1; ++d)
-              add_bar(c, corner_id[corner_index(i + a, j + b, k + d)], BarKind::diagonal, 1.0);
+              emit(c, corner_id[corner_index(i + a, j + b, k + d)], BarKind::diagonal, 1.0);
       }
+  };
+  // Group p < nx + 1 is corner plane p, group p ≥ nx + 1 module layer p − nx − 1.  Each group's
+  // bars are counted first, so that the groups fill their index ranges in parallel and the stored
+  // order is that of the serial loops.
+  const std::size_t groups = 2 * static_cast<std::size_t>(nx) + 1;
+  auto bars_of_group = [&](std::size_t p, auto&& emit) {
+    if (p <= static_cast<std::size_t>(nx)) {
+      edge_bars_of_plane(static_cast<int>(p), emit);
+    } else {
+      module_bars_of_layer(static_cast<int>(p - nx - 1), emit);
+    }
+  };
+  // Bars of the full box (edge, centre, diagonal): cut-outs only remove bars.  Small models are
+  // built by one thread (a parallel region costs microseconds).
+  const auto nxs = static_cast<std::size_t>(nx), nys = static_cast<std::size_t>(ny),
+             nzs = static_cast<std::size_t>(nz);
+  const std::size_t full_box_bars =
+      nxs * (nys + 1) * (nzs + 1) + (nxs + 1) * nys * (nzs + 1) + (nxs + 1) * (nys + 1) * nzs +
+      (nxs - 1) * nys * nzs + nxs * (nys - 1) * nzs + nxs * nys * (nzs - 1) + 8 * nxs * nys * nzs;
+  const bool parallel_build = full_box_bars >= 20000;
+  std::vector<std::size_t> group_begin(groups + 1, 0);
+#pragma omp parallel for schedule(dynamic, 1) if (parallel_build)
+  for (std::size_t p = 0; p < groups; ++p) {
+    std::size_t count = 0;
+    bars_of_group(p, [&](std::uint32_t, std::uint32_t, BarKind, double) { ++count; });
+    group_begin[p + 1] = count;
+  }
+  for (std::size_t p = 0; p < groups; ++p) group_begin[p + 1] += group_begin[p];
+  net.bars.resize(group_begin[groups]);
+  Tally tally;
+#pragma omp parallel if (parallel_build)
+  {
+    Tally mine;
+#pragma omp for schedule(dynamic, 1)
+    for (std::size_t p = 0; p < groups; ++p) {
+      std::size_t index = group_begin[p];
+      bars_of_group(p, [&](std::uint32_t a, std::uint32_t b, BarKind kind, double weight) {
+        set_bar(index++, a, b, kind, weight, mine);
+      });
+    }
+#pragma omp critical(ldem_lattice_tally)
+    {
+      tally.snapback += mine.snapback;
+      tally.worst_kr = std::min(tally.worst_kr, mine.worst_kr);
+      tally.crush_snapback += mine.crush_snapback;
+      tally.needed_energy_ratio = std::max(tally.needed_energy_ratio, mine.needed_energy_ratio);
+      for (int d = 0; d < 3; ++d) tally.bars_by_kind[d] += mine.bars_by_kind[d];
+    }
+  }
+  model.bars_by_kind = tally.bars_by_kind;
+  const std::size_t snapback = tally.snapback, crush_snapback = tally.crush_snapback;
+  const double worst_kr = tally.worst_kr, needed_energy_ratio = tally.needed_energy_ratio;
   if (snapback > 0) {
     std::ostringstream msg;
     msg << "material: " << snapback
@@ -314,7 +375,10 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
     const double tx = ux / len, ty = uy / len;  // along the notch
     const double qx = -ty, qy = tx;             // normal (to the left of from→to)
     const double tol = 1e-9 * lc;
-    for (std::size_t b = 0; b < net.bars.size(); ++b) {
+    std::size_t newly_notched = 0;
+    const std::size_t bar_count = net.bars.size();
+#pragma omp parallel for schedule(static) reduction(+ : crossed, newly_notched) if (parallel_build)
+    for (std::size_t b = 0; b < bar_count; ++b) {
       const std::uint32_t na = net.bars.node_a[b], nb = net.bars.node_b[b];
       const double da = (X.x[na] - notch.from[0]) * qx + (X.y[na] - notch.from[1]) * qy;
       const double db = (X.x[nb] - notch.from[0]) * qx + (X.y[nb] - notch.from[1]) * qy;
@@ -328,10 +392,11 @@ LatticeModel build_cubic_lattice(const LatticeSpec& spec, const MaterialSpec& ma
       const double cz = X.z[na] + s * (X.z[nb] - X.z[na]);
       const double t = (cx - notch.from[0]) * tx + (cy - notch.from[1]) * ty;
       if (t < -tol || t > len + tol || cz < notch.z_min - tol || cz > notch.z_max + tol) continue;
-      if (net.initial_max_strain[b] == 0.0) ++model.notched_bars;
+      if (net.initial_max_strain[b] == 0.0) ++newly_notched;
       net.initial_max_strain[b] = net.bars.ultimate_strain[b];
       ++crossed;
     }
+    model.notched_bars += newly_notched;
     if (crossed == 0) {
       // Outside the body (or inside a cut-out): a notch that cuts nothing is a mistake in its
       // coordinates, not a notch.
