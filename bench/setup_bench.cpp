@@ -7,9 +7,11 @@
 // (default 2) for each thread count T (default 1 and 2):
 //   build  — build_cubic_lattice: nodes, bars, slab arrangement;
 //   dt     — critical_time_step, the power iteration of solver/time_step.cpp.
-// Each row also gives seconds per 1e7 bars.  Printed for checking, not timed: a digest (FNV-1a)
-// of every node and bar column as built and the critical time step's bits (%a), which must be the
-// same at every thread count and before and after a change of the setup code that keeps results.
+// Each row also gives seconds per 1e7 bars and cpu/wall (CPU seconds of all threads over wall
+// seconds; below the thread count, another process had a core).  Printed for checking, not timed: a
+// digest (FNV-1a) of every node and bar column as built and the critical time step's bits (%a),
+// which must be the same at every thread count and before and after a change of the setup code that
+// keeps results.
 #include <fmt/core.h>
 #include <omp.h>
 
@@ -20,6 +22,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -32,6 +35,13 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+// CPU seconds of the process (all threads): under load from other processes, wall time measures
+// the machine, cpu/wall shows how much of it the part had.
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 struct Options {
@@ -102,31 +112,42 @@ int main(int argc, char** argv) {
   const ldem::LatticeSpec spec = ldem::test::box(opt.modules[0], opt.modules[1], opt.modules[2]);
   fmt::print("ldem setup_bench: {} x {} x {} modules, Lc = {:g} m, best of {}\n", opt.modules[0],
              opt.modules[1], opt.modules[2], spec.spacing, opt.repeat);
-  fmt::print("| part | threads | seconds | s per 1e7 bars | check |\n|---|---|---|---|---|\n");
+  fmt::print(
+      "| part | threads | seconds | s per 1e7 bars | cpu/wall | check |\n"
+      "|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   for (int threads : opt.threads) {
     omp_set_num_threads(threads);
-    double build_s = 1e300, dt_s = 1e300;
+    double build_s = 1e300, dt_s = 1e300, build_load = 0.0, dt_load = 0.0;
     std::uint64_t h = 0;
     std::size_t bars = 0;
     ldem::CriticalStep cs;
     for (int r = 0; r < opt.repeat; ++r) {
       Clock::time_point t0 = Clock::now();
+      double c0 = cpu_seconds();
       ldem::LatticeModel model = ldem::build_cubic_lattice(spec, mat);
-      build_s = std::min(build_s, seconds_since(t0));
+      if (const double t = seconds_since(t0); t < build_s) {
+        build_s = t;
+        build_load = (cpu_seconds() - c0) / t;
+      }
       bars = model.network.bars.size();
       h = network_digest(model.network);
       t0 = Clock::now();
+      c0 = cpu_seconds();
       cs = ldem::critical_time_step(model.network, 0.0);
-      dt_s = std::min(dt_s, seconds_since(t0));
+      if (const double t = seconds_since(t0); t < dt_s) {
+        dt_s = t;
+        dt_load = (cpu_seconds() - c0) / t;
+      }
     }
     const double per = 1e7 / static_cast<double>(bars);
-    fmt::print("| build_cubic_lattice ({} bars) | {} | {:.2f} | {:.2f} | digest {:016x} |\n", bars,
-               threads, build_s, build_s * per, h);
+    fmt::print(
+        "| build_cubic_lattice ({} bars) | {} | {:.2f} | {:.2f} | {:.2f} | digest {:016x} |\n",
+        bars, threads, build_s, build_s * per, build_load, h);
     char bits[64];
     std::snprintf(bits, sizeof bits, "%a", cs.time_step);
-    fmt::print("| critical_time_step ({} iterations) | {} | {:.2f} | {:.2f} | dt {} s |\n",
-               cs.iterations, threads, dt_s, dt_s * per, bits);
+    fmt::print("| critical_time_step ({} iterations) | {} | {:.2f} | {:.2f} | {:.2f} | dt {} s |\n",
+               cs.iterations, threads, dt_s, dt_s * per, dt_load, bits);
     std::fflush(stdout);
   }
   return 0;
