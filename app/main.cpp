@@ -2,6 +2,7 @@
 //
 //   ldem run [CASE.toml] [--out DIR] [--set key=value ...] [--threads N] [--restart DIR]
 //   ldem info [CASE.toml] [--set key=value ...]
+//   ldem export-lammps CASE.toml OUT.data [--set key=value ...]
 //   ldem loop DATASET_DIR [--out DIR] [--jobs N] [--resolution auto|test|coarse|normal]
 //             [--budget MINUTES] [--effects a,b]
 //
@@ -26,6 +27,7 @@
 
 #include "../driver/model.hpp"
 #include "../driver/run.hpp"
+#include "../io/lammps_export.hpp"
 #include "../io/output_error.hpp"
 #include "default_case.hpp"
 
@@ -129,6 +131,17 @@ int main(int argc, char** argv) {
   info->add_option("case", info_case, "Case file (TOML); the embedded default case if omitted");
   info->add_option("--set", info_set, "Override a case key: dotted.key=toml_value (repeatable)");
 
+  std::string export_case, export_out;
+  std::vector<std::string> export_set;
+  CLI::App* export_lammps = app.add_subcommand(
+      "export-lammps",
+      "Write the network a case builds as a LAMMPS data file (atom_style bond, bond_style "
+      "harmonic, units si)");
+  export_lammps->add_option("case", export_case, "Case file (TOML)")->required();
+  export_lammps->add_option("out", export_out, "LAMMPS data file to write")->required();
+  export_lammps->add_option("--set", export_set,
+                            "Override a case key: dotted.key=toml_value (repeatable)");
+
   std::string loop_dataset, loop_out, loop_resolution = "auto", loop_effects;
   int loop_jobs = 2;
   double loop_budget = 15.0;  // minutes; loop/ldemloop/budget.py DEFAULT_BUDGET_MIN
@@ -225,6 +238,22 @@ int main(int argc, char** argv) {
       execvp(argv_exec[0], argv_exec.data());
       throw std::runtime_error("cannot start " + python + " " + script + ": " +
                                std::strerror(errno));
+    }
+    if (*export_lammps) {
+      Loaded c = load(export_case, export_set);
+      const ldem::Model model = ldem::build_model(c.spec);
+      ldem::LammpsExport e;
+      try {
+        e = ldem::write_lammps_data(model.network(), export_out, c.spec.name);
+      } catch (const std::invalid_argument& err) {
+        throw ldem::CaseError(export_case + ": " + err.what());
+      }
+      std::printf(
+          "%s: %zu atoms (%zu types), %zu bonds (%zu types); left out: %zu broken bars, %zu "
+          "mirror bars\n",
+          export_out.c_str(), e.atoms, e.atom_types, e.bonds, e.bond_types, e.broken_bars,
+          e.mirror_bars);
+      return 0;
     }
     if (*info) {
       Loaded c = load(info_case, info_set);
