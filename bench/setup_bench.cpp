@@ -6,7 +6,9 @@
 // tests/test_models.hpp; default 100 × 100 × 70: 9.82 M bars, 1.42 M nodes).  Timed, best of R
 // (default 2) for each thread count T (default 1 and 2):
 //   build  — build_cubic_lattice: nodes, bars, slab arrangement;
-//   dt     — critical_time_step, the power iteration of solver/time_step.cpp.
+//   dt     — critical_time_step, the power iteration of solver/time_step.cpp;
+//   and once, as the "before": the serial power iteration it replaced
+//   (tests/solver/serial_time_step.hpp), whose time step must have the same bits.
 // Each row also gives seconds per 1e7 bars and cpu/wall (CPU seconds of all threads over wall
 // seconds; below the thread count, another process had a core).  Printed for checking, not timed: a
 // digest (FNV-1a) of every node and bar column as built and the critical time step's bits (%a),
@@ -28,6 +30,7 @@
 
 #include "lattice/cubic_lattice.hpp"
 #include "solver/time_step.hpp"
+#include "tests/solver/serial_time_step.hpp"
 #include "tests/test_models.hpp"
 
 namespace {
@@ -141,6 +144,26 @@ int main(int argc, char** argv) {
       }
     }
     const double per = 1e7 / static_cast<double>(bars);
+    if (threads == opt.threads.front()) {
+      const ldem::LatticeModel model = ldem::build_cubic_lattice(spec, mat);
+      double ref_s = 1e300, ref_load = 0.0;
+      ldem::CriticalStep ref;
+      for (int r = 0; r < opt.repeat; ++r) {
+        const Clock::time_point t0 = Clock::now();
+        const double c0 = cpu_seconds();
+        ref = ldem::test::serial_critical_time_step(model.network, 0.0);
+        if (const double t = seconds_since(t0); t < ref_s) {
+          ref_s = t;
+          ref_load = (cpu_seconds() - c0) / t;
+        }
+      }
+      char bits[64];
+      std::snprintf(bits, sizeof bits, "%a", ref.time_step);
+      fmt::print(
+          "| serial power iteration, before ({} iterations) | 1 | {:.2f} | {:.2f} | {:.2f} | dt {} "
+          "s |\n",
+          ref.iterations, ref_s, ref_s * per, ref_load, bits);
+    }
     fmt::print(
         "| build_cubic_lattice ({} bars) | {} | {:.2f} | {:.2f} | {:.2f} | digest {:016x} |\n",
         bars, threads, build_s, build_s * per, build_load, h);

@@ -1,5 +1,7 @@
 #include "time_step.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -17,13 +19,14 @@ constexpr std::size_t kParallelBars = 20000;
 // index", so that each entry of w receives the same additions in the same order whatever the
 // thread count: the power iteration's ω, and so Δt, are bit-identical to the serial one.
 //
-// The slabs (network.hpp) make it parallel.  A node is touched by the bars of at most two
-// adjacent slabs s, s+1, and the serial order adds slab s's terms first.  Phase 1 runs the even
-// slabs in parallel; phase 2 the odd ones.  Where the right slab of the pair is even (phase 1) it
-// would add its terms first, so phase 1 defers them: an even slab s skips its terms to nodes that
-// slab s−1 also touches, and the thread that runs slab s−1 in phase 2 adds them right after slab
-// s−1's own, recomputed from the same inputs (the same value), in index order.  Those nodes are
-// touched by no other slab, so no two threads write one entry.
+// The slabs (network.hpp) make it parallel.  Bars are stored slab after slab, and a node is
+// touched by the bars of at most two adjacent slabs.  The product runs in chunks of consecutive
+// slabs, one per thread, each in index order.  Only the nodes shared by the last slab of one chunk
+// and the first slab of the next are written by two chunks; the serial order adds the earlier
+// chunk's terms first.  So a chunk skips, in its first slab, the terms to nodes whose first slab
+// lies before it, and the chunk before adds them once it has done its own, recomputed from the
+// same inputs (the same values) in index order.  Those nodes are touched by no other slab: no
+// two threads write one entry, and no thread waits for another.
 class OrderedProduct {
  public:
   OrderedProduct(const Network& net, const std::vector<double>& inv_sqrt_m)
@@ -31,7 +34,7 @@ class OrderedProduct {
     const Bars& bars = net.bars;
     first_mirror_ = net.first_mirror_bar();
     const std::size_t slabs = bars.slab_count();
-    const bool parallel = first_mirror_ >= kParallelBars && slabs >= 3;
+    const bool parallel = first_mirror_ >= kParallelBars && slabs >= 2;
     k_.resize(first_mirror_);
     ux_.resize(first_mirror_);
     uy_.resize(first_mirror_);
@@ -48,26 +51,13 @@ class OrderedProduct {
       uz_[b] = dz / l;
     }
     if (!parallel) return;
-    // First slab of each node's bars; then, per even slab, its bars with an end whose first slab
-    // is the one before (bit 0: end a, bit 1: end b).
-    std::vector<std::uint32_t> first_slab(X.size(), std::numeric_limits<std::uint32_t>::max());
-    for (std::size_t s = 0; s < slabs; ++s)
-      for (std::size_t b = bars.slab_begin[s]; b < bars.slab_begin[s + 1]; ++b) {
-        const auto ss = static_cast<std::uint32_t>(s);
-        first_slab[bars.node_a[b]] = std::min(first_slab[bars.node_a[b]], ss);
-        first_slab[bars.node_b[b]] = std::min(first_slab[bars.node_b[b]], ss);
+    // The first slab whose bars touch each node (slabs are stored in order: the first seen).
+    first_slab_.assign(X.size(), std::numeric_limits<std::uint32_t>::max());
+    for (std::size_t sl = slabs; sl-- > 0;)
+      for (std::size_t b = bars.slab_begin[sl]; b < bars.slab_begin[sl + 1]; ++b) {
+        first_slab_[bars.node_a[b]] = static_cast<std::uint32_t>(sl);
+        first_slab_[bars.node_b[b]] = static_cast<std::uint32_t>(sl);
       }
-    deferred_mask_.assign(first_mirror_, 0);
-    deferred_.resize(slabs);
-#pragma omp parallel for schedule(dynamic, 1)
-    for (std::size_t s = 2; s < slabs; s += 2) {
-      for (std::size_t b = bars.slab_begin[s]; b < bars.slab_begin[s + 1]; ++b) {
-        const std::uint8_t m = static_cast<std::uint8_t>((first_slab[bars.node_a[b]] < s ? 1 : 0) |
-                                                         (first_slab[bars.node_b[b]] < s ? 2 : 0));
-        deferred_mask_[b] = m;
-        if (m != 0) deferred_[s].push_back(b);
-      }
-    }
     parallel_ = true;
   }
 
@@ -92,76 +82,76 @@ class OrderedProduct {
                  (s[bars.node_a[b]] * s[bars.node_a[b]]);
     }
     if (!parallel_) {
-      bar_terms<false>(0, first_mirror_, wp);
+      bar_terms(0, first_mirror_, kAllEnds, wp);
       return;
     }
+    // Chunk c: slabs [start[c], start[c+1]), about first_mirror_/chunks bars each, none empty.
     const std::size_t slabs = bars.slab_count();
-#pragma omp parallel
-    {
-#pragma omp for schedule(dynamic, 1)
-      for (std::size_t s2 = 0; s2 < slabs; s2 += 2) {
-        bar_terms<true>(bars.slab_begin[s2], bars.slab_begin[s2 + 1], wp);
-      }
-#pragma omp for schedule(dynamic, 1)
-      for (std::size_t s1 = 1; s1 < slabs; s1 += 2) {
-        bar_terms<false>(bars.slab_begin[s1], bars.slab_begin[s1 + 1], wp);
-        if (s1 + 1 < slabs) deferred_terms(deferred_[s1 + 1], wp);
+    const std::size_t chunks =
+        std::min<std::size_t>(static_cast<std::size_t>(std::max(1, omp_get_max_threads())), slabs);
+    std::vector<std::size_t> start(chunks + 1, slabs);
+    start[0] = 0;
+    for (std::size_t c = 1; c < chunks; ++c) {
+      const std::size_t target = first_mirror_ / chunks * c;
+      std::size_t sl = static_cast<std::size_t>(
+          std::lower_bound(bars.slab_begin.begin(), bars.slab_begin.end() - 1, target) -
+          bars.slab_begin.begin());
+      start[c] = std::clamp(sl, start[c - 1] + 1, slabs - (chunks - c));
+    }
+#pragma omp parallel for schedule(static, 1)
+    for (std::size_t c = 0; c < chunks; ++c) {
+      const std::size_t first = start[c], next = start[c + 1];
+      const auto lead = static_cast<std::uint32_t>(first);
+      // Its first slab without the terms the chunk before adds (none before chunk 0).
+      bar_terms(bars.slab_begin[first], bars.slab_begin[first + 1], c == 0 ? kAllEnds : lead, wp);
+      bar_terms(bars.slab_begin[first + 1], bars.slab_begin[next], kAllEnds, wp);
+      // The terms the next chunk's first slab left out: only those to nodes it shares with ours.
+      if (next < slabs) {
+        bar_terms(bars.slab_begin[next], bars.slab_begin[next + 1],
+                  kOnlyBefore | static_cast<std::uint32_t>(next), wp);
       }
     }
   }
 
  private:
-  // The terms of bar b, as the serial loop adds them: −f·n·s_a to end a, +f·n·s_b to end b, with
-  // f = (EA/L0)·n·(y_b − y_a).  kSkipDeferred leaves out the ends deferred_mask_ marks.
-  template <bool kSkipDeferred>
-  void bar_terms(std::size_t begin, std::size_t end, double* w) const {
+  // Which ends of a bar get their terms: all; those whose node's first slab is not before slab
+  // `mode` (mode < kOnlyBefore); or only those whose node's first slab is before slab
+  // `mode − kOnlyBefore`.
+  static constexpr std::uint32_t kAllEnds = std::numeric_limits<std::uint32_t>::max();
+  static constexpr std::uint32_t kOnlyBefore = 0x80000000u;
+
+  // The terms of bars [begin, end), as the serial loop adds them: −f·n·s_a to end a, +f·n·s_b to
+  // end b, with f = (EA/L0)·n·(y_b − y_a).
+  void bar_terms(std::size_t begin, std::size_t end, std::uint32_t mode, double* w) const {
     const std::uint32_t* const na = net_.bars.node_a.data();
     const std::uint32_t* const nb = net_.bars.node_b.data();
     const double* const k = k_.data();
     const double *const ux = ux_.data(), *const uy = uy_.data(), *const uz = uz_.data();
-    const std::uint8_t* const mask = deferred_mask_.data();
     const double* const y = y_.data();
     const double* const s = inv_sqrt_m_.data();
+    const std::uint32_t* const first = first_slab_.data();
+    const bool all = mode == kAllEnds;
+    const bool only_before = !all && (mode & kOnlyBefore) != 0;
+    const std::uint32_t slab = mode & ~kOnlyBefore;
     for (std::size_t b = begin; b < end; ++b) {
       const std::size_t a = na[b], c = nb[b];
+      bool to_a = true, to_c = true;
+      if (!all) {
+        to_a = (first[a] < slab) == only_before;
+        to_c = (first[c] < slab) == only_before;
+        if (!to_a && !to_c) continue;
+      }
       const double rel = (y[3 * c] - y[3 * a]) * ux[b] + (y[3 * c + 1] - y[3 * a + 1]) * uy[b] +
                          (y[3 * c + 2] - y[3 * a + 2]) * uz[b];
       const double f = k[b] * rel;
       const double fx = f * ux[b], fy = f * uy[b], fz = f * uz[b];
-      const unsigned skip = kSkipDeferred ? mask[b] : 0u;
-      if (!(skip & 1u)) {
+      if (to_a) {
         const double sa = s[a];
         w[3 * a] -= fx * sa;
         w[3 * a + 1] -= fy * sa;
         w[3 * a + 2] -= fz * sa;
       }
-      if (!(skip & 2u)) {
-        const double sc = s[c];
-        w[3 * c] += fx * sc;
-        w[3 * c + 1] += fy * sc;
-        w[3 * c + 2] += fz * sc;
-      }
-    }
-  }
-  // The deferred ends of an even slab's bars, in index order.
-  void deferred_terms(const std::vector<std::size_t>& list, double* w) const {
-    const std::uint32_t* const na = net_.bars.node_a.data();
-    const std::uint32_t* const nb = net_.bars.node_b.data();
-    const double* const y = y_.data();
-    const double* const s = inv_sqrt_m_.data();
-    for (std::size_t b : list) {
-      const std::size_t a = na[b], c = nb[b];
-      const double rel = (y[3 * c] - y[3 * a]) * ux_[b] + (y[3 * c + 1] - y[3 * a + 1]) * uy_[b] +
-                         (y[3 * c + 2] - y[3 * a + 2]) * uz_[b];
-      const double f = k_[b] * rel;
-      const double fx = f * ux_[b], fy = f * uy_[b], fz = f * uz_[b];
-      if (deferred_mask_[b] & 1u) {
-        const double sa = s[a];
-        w[3 * a] -= fx * sa;
-        w[3 * a + 1] -= fy * sa;
-        w[3 * a + 2] -= fz * sa;
-      }
-      if (deferred_mask_[b] & 2u) {
+      if (to_c) {
         const double sc = s[c];
         w[3 * c] += fx * sc;
         w[3 * c + 1] += fy * sc;
@@ -175,8 +165,7 @@ class OrderedProduct {
   std::size_t first_mirror_ = 0;
   bool parallel_ = false;
   std::vector<double> k_, ux_, uy_, uz_;
-  std::vector<std::uint8_t> deferred_mask_;
-  std::vector<std::vector<std::size_t>> deferred_;
+  std::vector<std::uint32_t> first_slab_;
   std::vector<double> y_;
 };
 
