@@ -17,7 +17,8 @@
 # checks that both sides hold the same number of bars.
 #
 # LAMMPS: read_data, no pair style (bonds only; pair_style none, with a communication cutoff of
-# 2·Lc for the bonds' ghost atoms), fix nve, a velocity ramp vx = ∓0.025 m/s across x (the bench's
+# 2·Lc for the bonds' ghost atoms; special_bonds weights 1, so that no 1-3 and 1-4 neighbour lists
+# are built: on this lattice they took 11 GB for 1.4 M atoms), fix nve, a velocity ramp vx = ∓0.025 m/s across x (the bench's
 # loading rate), Δt = 1.5e-8 s, no reneighbouring during the run. Timed: its "Loop time" for S
 # steps (the bonds, the integration, communication). T threads are T MPI ranks: the Debian LAMMPS
 # has no OPENMP package, and bond_style harmonic has no other multi-threaded variant in it.
@@ -90,6 +91,7 @@ atom_style bond
 boundary f f f
 pair_style none
 bond_style harmonic
+special_bonds lj/coul 1.0 1.0 1.0
 read_data $work/network.data
 comm_modify cutoff $(awk -v lc="$lc" 'BEGIN {printf "%.17g", 2 * lc}')
 velocity all ramp vx -0.025 0.025 x 0.0 $xmax sum no units box
