@@ -64,9 +64,22 @@ Loaded load(const std::string& path, const std::vector<std::string>& overrides) 
 // on 2 threads; GOMP_SPINCOUNT=30000 instead kept the idle speed but lost 2-6x under load.  A
 // policy the user sets (active, on a dedicated machine) is kept.  The policy changes no result,
 // only how threads wait.
-void prefer_passive_omp_waits(char** argv) {
-  if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
-  if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
+//
+// glibc reads its tunables at start-up too.  glibc.malloc.hugetlb=1 backs malloc's large blocks
+// (the network's columns) with transparent huge pages where the kernel offers them (madvise
+// mode): a large model's setup, which pays for every first touch of a 4 KiB page, takes about 7x
+// fewer page faults (bench/README.md, setup_bench).  Tunables the user sets are kept; glibc older
+// than 2.35 ignores this one.  Neither setting changes a result.
+void prefer_passive_waits_and_huge_pages(char** argv) {
+  bool set = false;
+  if (std::getenv("OMP_WAIT_POLICY") == nullptr && setenv("OMP_WAIT_POLICY", "passive", 1) == 0) {
+    set = true;
+  }
+  if (std::getenv("GLIBC_TUNABLES") == nullptr &&
+      setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1) == 0) {
+    set = true;
+  }
+  if (!set) return;
   execv("/proc/self/exe", argv);
   // exec failed (no /proc): run on with the library's default policy
 }
@@ -91,7 +104,7 @@ int exit_code(ldem::RunStatus st) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  prefer_passive_omp_waits(argv);
+  prefer_passive_waits_and_huge_pages(argv);
   CLI::App app{"ldem: lattice discrete element method for dynamic fracture"};
   app.require_subcommand(1);
 
