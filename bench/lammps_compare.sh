@@ -24,7 +24,9 @@
 # has no OPENMP package, and bond_style harmonic has no other multi-threaded variant in it.
 # ldem: bar_update_bench --threads T --steps S --repeat 1, its "production" time: the full step
 # (Rocha bar law on its elastic branch, integration, prescribed motions, ledger every 100 steps).
-# The two alternate for R rounds; the table gives every round and the best of each.
+# The two alternate for R rounds; the table gives every round and the best of each. On a shared
+# machine wall times measure the load: the cpu/wall column says how much of its cores each run
+# had, and "per CPU second" divides by the CPU time instead (caches are still shared).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -138,17 +140,20 @@ echo
 echo "$(head -1 "$work/lammps.1.log") bond_style harmonic vs ldem (bar_update_bench production step); $threads thread(s); load average $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "cpu/wall: CPU time over wall time of the timed loop per thread (LAMMPS: its '% CPU use'); below 0.9 another process had the core"
 echo
-echo "| code | round | bars | steps | seconds | cpu/wall | bar-updates/s per core | ldem / LAMMPS |"
-echo "|---|---|---|---|---|---|---|---|"
+echo "| code | round | bars | steps | seconds | cpu/wall | bar-updates/s per core | per CPU second | ldem / LAMMPS |"
+echo "|---|---|---|---|---|---|---|---|---|"
 rate() { awk -v b="$bonds" -v s="$steps" -v t="$1" -v p="$threads" 'BEGIN {printf "%.3e", b * s / t / p}'; }
+# Bar-updates per second of CPU time (per thread): what the code does with the core it gets.
+cpu_rate() { awk -v b="$bonds" -v s="$steps" -v t="$1" -v c="$2" -v p="$threads" 'BEGIN {printf "%.3e", b * s / (t * c * p)}'; }
 best_l=${lt[1]} best_d=${dt[1]}
 for ((r = 1; r <= rounds; ++r)); do
   ratio=$(awk -v a="${lt[r]}" -v b="${dt[r]}" 'BEGIN {printf "%.2f", a / b}')
   dcw=$(awk -v c="${dc[r]}" -v p="$threads" 'BEGIN {printf "%.2f", c / p}')
-  echo "| LAMMPS harmonic | $r | $bonds | $steps | ${lt[r]} | ${lc_[r]} | $(rate "${lt[r]}") | |"
-  echo "| ldem | $r | $bonds | $steps | ${dt[r]} | $dcw | $(rate "${dt[r]}") | $ratio |"
+  cpu_ratio=$(awk -v a="${lt[r]}" -v ac="${lc_[r]}" -v b="${dt[r]}" -v bc="$dcw" 'BEGIN {printf "%.2f", a * ac / (b * bc)}')
+  echo "| LAMMPS harmonic | $r | $bonds | $steps | ${lt[r]} | ${lc_[r]} | $(rate "${lt[r]}") | $(cpu_rate "${lt[r]}" "${lc_[r]}") | |"
+  echo "| ldem | $r | $bonds | $steps | ${dt[r]} | $dcw | $(rate "${dt[r]}") | $(cpu_rate "${dt[r]}" "$dcw") | $ratio (per CPU s: $cpu_ratio) |"
   best_l=$(awk -v a="$best_l" -v b="${lt[r]}" 'BEGIN {print (b < a ? b : a)}')
   best_d=$(awk -v a="$best_d" -v b="${dt[r]}" 'BEGIN {print (b < a ? b : a)}')
 done
-echo "| LAMMPS harmonic | best | $bonds | $steps | $best_l | | $(rate "$best_l") | |"
-echo "| ldem | best | $bonds | $steps | $best_d | | $(rate "$best_d") | $(awk -v a="$best_l" -v b="$best_d" 'BEGIN {printf "%.2f", a / b}') |"
+echo "| LAMMPS harmonic | best | $bonds | $steps | $best_l | | $(rate "$best_l") | | |"
+echo "| ldem | best | $bonds | $steps | $best_d | | $(rate "$best_d") | | $(awk -v a="$best_l" -v b="$best_d" 'BEGIN {printf "%.2f", a / b}') |"
