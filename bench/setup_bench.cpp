@@ -7,8 +7,10 @@
 // (default 2) for each thread count T (default 1 and 2):
 //   build  — build_cubic_lattice: nodes, bars, slab arrangement;
 //   dt     — critical_time_step, the power iteration of solver/time_step.cpp;
-//   and once, as the "before": the serial power iteration it replaced
-//   (tests/solver/serial_time_step.hpp), whose time step must have the same bits.
+//   and after the first thread count's rows, as the "before": the serial power iteration it
+//   replaced (tests/solver/serial_time_step.hpp), whose time step must have the same bits.
+// The first row is the process's first build; a later one reuses memory the process has already
+// paged in, and is faster than the build of a run.
 // Each row also gives seconds per 1e7 bars and cpu/wall (CPU seconds of all threads over wall
 // seconds; below the thread count, another process had a core).  Printed for checking, not timed: a
 // digest (FNV-1a) of every node and bar column as built and the critical time step's bits (%a),
@@ -125,10 +127,12 @@ int main(int argc, char** argv) {
     std::uint64_t h = 0;
     std::size_t bars = 0;
     ldem::CriticalStep cs;
+    ldem::LatticeModel model;
     for (int r = 0; r < opt.repeat; ++r) {
+      model = ldem::LatticeModel{};  // each build starts without a network, as in a run
       Clock::time_point t0 = Clock::now();
       double c0 = cpu_seconds();
-      ldem::LatticeModel model = ldem::build_cubic_lattice(spec, mat);
+      model = ldem::build_cubic_lattice(spec, mat);
       if (const double t = seconds_since(t0); t < build_s) {
         build_s = t;
         build_load = (cpu_seconds() - c0) / t;
@@ -144,8 +148,14 @@ int main(int argc, char** argv) {
       }
     }
     const double per = 1e7 / static_cast<double>(bars);
+    fmt::print(
+        "| build_cubic_lattice ({} bars) | {} | {:.2f} | {:.2f} | {:.2f} | digest {:016x} |\n",
+        bars, threads, build_s, build_s * per, build_load, h);
+    char bits[64];
+    std::snprintf(bits, sizeof bits, "%a", cs.time_step);
+    fmt::print("| critical_time_step ({} iterations) | {} | {:.2f} | {:.2f} | {:.2f} | dt {} s |\n",
+               cs.iterations, threads, dt_s, dt_s * per, dt_load, bits);
     if (threads == opt.threads.front()) {
-      const ldem::LatticeModel model = ldem::build_cubic_lattice(spec, mat);
       double ref_s = 1e300, ref_load = 0.0;
       ldem::CriticalStep ref;
       for (int r = 0; r < opt.repeat; ++r) {
@@ -157,20 +167,12 @@ int main(int argc, char** argv) {
           ref_load = (cpu_seconds() - c0) / t;
         }
       }
-      char bits[64];
       std::snprintf(bits, sizeof bits, "%a", ref.time_step);
       fmt::print(
           "| serial power iteration, before ({} iterations) | 1 | {:.2f} | {:.2f} | {:.2f} | dt {} "
           "s |\n",
           ref.iterations, ref_s, ref_s * per, ref_load, bits);
     }
-    fmt::print(
-        "| build_cubic_lattice ({} bars) | {} | {:.2f} | {:.2f} | {:.2f} | digest {:016x} |\n",
-        bars, threads, build_s, build_s * per, build_load, h);
-    char bits[64];
-    std::snprintf(bits, sizeof bits, "%a", cs.time_step);
-    fmt::print("| critical_time_step ({} iterations) | {} | {:.2f} | {:.2f} | {:.2f} | dt {} s |\n",
-               cs.iterations, threads, dt_s, dt_s * per, dt_load, bits);
     std::fflush(stdout);
   }
   return 0;
