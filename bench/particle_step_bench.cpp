@@ -1,4 +1,4 @@
-// particle_step_bench: per-step wall time of the bonded-particle step (solver/particle_dynamics)
+// particle_step_bench: per-step wall time of the bonded-particle step (particles/bonded_particle_forces)
 // on one specimen that ESyS-Particle reads too (bench/esys/README.md).
 //
 //   particle_step_bench make DIR [--particles-side S] [--tolerance T] [--seed N] [--order O]
@@ -202,8 +202,9 @@ damping = 0.0
       "checksum=%.17g\n",
       model.network().nodes.size(), bonds, threads, steps, sim->dt(), setup_s, wall,
       1e3 * wall / steps, static_cast<double>(bonds) * steps / wall, cpu / wall, busy_cores,
-      sim->active_contacts(), sim->contact_candidates(), sim->neighbour_list_builds(),
-      sim->broken_bar_count(), slabs, largest_slab, checksum);
+      bonded_particles(*sim)->active_contacts(), bonded_particles(*sim)->contact_candidates(),
+      bonded_particles(*sim)->neighbour_list_builds(), sim->broken_bar_count(), slabs, largest_slab,
+      checksum);
   return 0;
 }
 

@@ -1,6 +1,15 @@
 # The loop (loop/): metric unit tests, the scaling check, the self-test, the CLI's error paths.
 set(LOOP_PY /usr/bin/python3)
 
+# The package: no import cycle (the import graph of loop/ldemloop), every module imports alone, every registered
+# kind has its schema and its FORMAT.md section, and no file of the repository edits sys.path (~3 s of CPU).
+add_test(NAME loop/package COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_package.py)
+set_tests_properties(loop/package PROPERTIES LABELS quick TIMEOUT 120)
+
+# The dataset loader (ldemloop/dataset.py) on the four shared datasets and their broken copies (~3 s).
+add_test(NAME loop/datasets COMMAND ${LOOP_PY} ${PROJECT_SOURCE_DIR}/validation/measured/test_datasets.py)
+set_tests_properties(loop/datasets PROPERTIES LABELS quick TIMEOUT 60)
+
 # --event-steps: every curve builder's case gets event_bars = 1 and the tight tolerance, once (no simulation, < 1 s).
 add_test(NAME loop/event_steps COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_event_steps.py)
 set_tests_properties(loop/event_steps PROPERTIES LABELS quick TIMEOUT 60)
@@ -60,11 +69,18 @@ endforeach()
 # The builders of the plane kinds on synthetic ldem data: the base fit recovers f_t within 2 % and
 # malformed copies exit 2 naming the key (14–43 s each on the loaded 2-core machine); uniaxial_compression also
 # fits the bars' compressive ratio c with f_t known (UCS within 4 %, ~45 s).
-foreach(kind wedge_splitting brazilian_disc uniaxial_tension uniaxial_compression l_shaped_panel)
+foreach(kind wedge_splitting brazilian_disc uniaxial_tension uniaxial_compression l_shaped_panel
+             compact_tension double_cantilever_beam)
   add_test(NAME loop/kind_${kind}
            COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_kinds.py $<TARGET_FILE:ldem> ${kind})
   set_tests_properties(loop/kind_${kind} PROPERTIES LABELS slow TIMEOUT 300)
 endforeach()
+
+# The compact tension and DCB builders elastic on their three lattices against Saxena & Hudak's C(T) compliance
+# and Kanninen's DCB: more compliant by less than 30 %, converging (six elastic runs, ~40 s).
+add_test(NAME loop/kind_compliance
+         COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_kind_compliance.py $<TARGET_FILE:ldem>)
+set_tests_properties(loop/kind_compliance PROPERTIES LABELS slow TIMEOUT 300)
 
 # The plate builder (pmma_crack_path): the case it writes for a synthetic plate, its errors, and the crack
 # path read from a real run against the notch (one small run, ~10 s).
@@ -83,3 +99,7 @@ set_tests_properties(loop/selftest_disc PROPERTIES LABELS slow TIMEOUT 600)
 add_test(NAME loop/selftest_compliance
          COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_selftest_compliance.py $<TARGET_FILE:ldem>)
 set_tests_properties(loop/selftest_compliance PROPERTIES LABELS slow TIMEOUT 600)
+
+# Every test of this folder imports the package ldemloop (loop/) through the environment (tests/CMakeLists.txt).
+get_property(loop_tests DIRECTORY PROPERTY TESTS)
+set_tests_properties(${loop_tests} PROPERTIES ENVIRONMENT "${LDEM_LOOP_ENV}")
