@@ -2,6 +2,7 @@
 //
 //   ldem run [CASE.toml] [--out DIR] [--set key=value ...] [--threads N] [--restart DIR]
 //   ldem info [CASE.toml] [--set key=value ...]
+//   ldem export-lammps CASE.toml OUT.data [--set key=value ...]
 //   ldem loop DATASET_DIR [--out DIR] [--jobs N] [--resolution auto|test|coarse|normal]
 //             [--budget MINUTES] [--effects a,b]
 //
@@ -26,6 +27,7 @@
 
 #include "../driver/model.hpp"
 #include "../driver/run.hpp"
+#include "../io/lammps_export.hpp"
 #include "../io/output_error.hpp"
 #include "default_case.hpp"
 
@@ -62,9 +64,22 @@ Loaded load(const std::string& path, const std::vector<std::string>& overrides) 
 // on 2 threads; GOMP_SPINCOUNT=30000 instead kept the idle speed but lost 2-6x under load.  A
 // policy the user sets (active, on a dedicated machine) is kept.  The policy changes no result,
 // only how threads wait.
-void prefer_passive_omp_waits(char** argv) {
-  if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
-  if (setenv("OMP_WAIT_POLICY", "passive", 1) != 0) return;
+//
+// glibc reads its tunables at start-up too.  glibc.malloc.hugetlb=1 backs malloc's large blocks
+// (the network's columns) with transparent huge pages where the kernel offers them (madvise
+// mode): a large model's setup, which pays for every first touch of a 4 KiB page, takes about 7x
+// fewer page faults (bench/README.md, setup_bench).  Tunables the user sets are kept; glibc older
+// than 2.35 ignores this one.  Neither setting changes a result.
+void prefer_passive_waits_and_huge_pages(char** argv) {
+  bool set = false;
+  if (std::getenv("OMP_WAIT_POLICY") == nullptr && setenv("OMP_WAIT_POLICY", "passive", 1) == 0) {
+    set = true;
+  }
+  if (std::getenv("GLIBC_TUNABLES") == nullptr &&
+      setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1) == 0) {
+    set = true;
+  }
+  if (!set) return;
   execv("/proc/self/exe", argv);
   // exec failed (no /proc): run on with the library's default policy
 }
@@ -89,7 +104,7 @@ int exit_code(ldem::RunStatus st) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  prefer_passive_omp_waits(argv);
+  prefer_passive_waits_and_huge_pages(argv);
   CLI::App app{"ldem: lattice discrete element method for dynamic fracture"};
   app.require_subcommand(1);
 
@@ -128,6 +143,17 @@ int main(int argc, char** argv) {
   CLI::App* info = app.add_subcommand("info", "Describe the model a case builds");
   info->add_option("case", info_case, "Case file (TOML); the embedded default case if omitted");
   info->add_option("--set", info_set, "Override a case key: dotted.key=toml_value (repeatable)");
+
+  std::string export_case, export_out;
+  std::vector<std::string> export_set;
+  CLI::App* export_lammps = app.add_subcommand(
+      "export-lammps",
+      "Write the network a case builds as a LAMMPS data file (atom_style bond, bond_style "
+      "harmonic, units si)");
+  export_lammps->add_option("case", export_case, "Case file (TOML)")->required();
+  export_lammps->add_option("out", export_out, "LAMMPS data file to write")->required();
+  export_lammps->add_option("--set", export_set,
+                            "Override a case key: dotted.key=toml_value (repeatable)");
 
   std::string loop_dataset, loop_out, loop_resolution = "auto", loop_effects;
   int loop_jobs = 2;
@@ -225,6 +251,22 @@ int main(int argc, char** argv) {
       execvp(argv_exec[0], argv_exec.data());
       throw std::runtime_error("cannot start " + python + " " + script + ": " +
                                std::strerror(errno));
+    }
+    if (*export_lammps) {
+      Loaded c = load(export_case, export_set);
+      const ldem::Model model = ldem::build_model(c.spec);
+      ldem::LammpsExport e;
+      try {
+        e = ldem::write_lammps_data(model.network(), export_out, c.spec.name);
+      } catch (const std::invalid_argument& err) {
+        throw ldem::CaseError(export_case + ": " + err.what());
+      }
+      std::printf(
+          "%s: %zu atoms (%zu types), %zu bonds (%zu types); left out: %zu broken bars, %zu "
+          "mirror bars\n",
+          export_out.c_str(), e.atoms, e.atom_types, e.bonds, e.bond_types, e.broken_bars,
+          e.mirror_bars);
+      return 0;
     }
     if (*info) {
       Loaded c = load(info_case, info_set);

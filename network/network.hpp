@@ -71,6 +71,10 @@ struct Bars {
            BarKind k) {
     add(a, b, length, BarParams{law.stiffness, law.peak_strain, law.ultimate_strain}, area, k);
   }
+  // For a builder that fills index ranges in parallel: resize every column, then set bar i.
+  void resize(std::size_t n);
+  void set(std::size_t i, std::uint32_t a, std::uint32_t b, double length, const BarParams& law,
+           double area, BarKind k);
 };
 
 // Mirror bars.  A bar that crosses a mirror-symmetry plane joins a node to its own image; the
