@@ -1,5 +1,6 @@
-// particle_step_bench: per-step wall time of the bonded-particle step (particles/bonded_particle_forces)
-// on one specimen that ESyS-Particle reads too (bench/esys/README.md).
+// particle_step_bench: per-step wall time of the bonded-particle step
+// (particles/bonded_particle_forces) on one specimen that ESyS-Particle reads too
+// (bench/esys/README.md).
 //
 //   particle_step_bench make DIR [--particles-side S] [--tolerance T] [--seed N] [--order O]
 //     generates a 3D box of S·R_max per side (R = 0.25–1 mm, 1:4), numbers the particles in

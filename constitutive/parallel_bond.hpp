@@ -133,8 +133,8 @@ inline V3T<T> transverse(const V3T<T>& n, const V3T<T>& v) {
 
 // |x|, √x and the 0/1 axis choice of normal_to, per element type T of the templates below: double
 // here; the bond loop specialises LaneMath (√ only: normal_to is not used on lanes) for its lane
-// vectors (several bonds at once, one per lane: particles/bonded_particle_forces.cpp) with the same bits
-// per lane.
+// vectors (several bonds at once, one per lane: particles/bonded_particle_forces.cpp) with the same
+// bits per lane.
 template <class T>
 struct LaneMath;
 template <>

@@ -3,7 +3,8 @@
 // Weatherley 2021 §2.1 ("a single, large DEM sphere ... prescribed with a constant velocity
 // commensurate with having fallen ... from a user-specified height").  The ball becomes the
 // network's last node (unbonded, mass M, inertia (2/5)·M·R²) and BondedParticleSpec::impactor is
-// set; the integrator treats it as any particle (particles/bonded_particle_forces.hpp, SphereImpactor).
+// set; the integrator treats it as any particle (particles/bonded_particle_forces.hpp,
+// SphereImpactor).
 #include <array>
 #include <string>
 

@@ -1,6 +1,7 @@
-// The sphere impactor (particles/bonded_particle_forces.hpp SphereImpactor, particles/impactor.hpp):
-// a Hertz impact on one free particle against the closed form (peak force, contact duration),
-// and the ledger and momentum of an impact on a bonded cluster that does not break.
+// The sphere impactor (particles/bonded_particle_forces.hpp SphereImpactor,
+// particles/impactor.hpp): a Hertz impact on one free particle against the closed form (peak force,
+// contact duration), and the ledger and momentum of an impact on a bonded cluster that does not
+// break.
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>

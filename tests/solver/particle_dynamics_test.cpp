@@ -1,5 +1,5 @@
-// Rotations, bond modes and contacts in the one integrator (particles/bonded_particle_forces.hpp): an
-// isolated bonded cluster conserves momentum, angular momentum and energy; a rigid rotation
+// Rotations, bond modes and contacts in the one integrator (particles/bonded_particle_forces.hpp):
+// an isolated bonded cluster conserves momentum, angular momentum and energy; a rigid rotation
 // loads nothing; 1 and 2 threads agree to the bit; two-particle impacts through the solver
 // conserve energy (elastic) or lose what Coulomb sliding predicts (frictional).
 #include "particles/bonded_particle_forces.hpp"
