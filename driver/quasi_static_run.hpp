@@ -1,7 +1,6 @@
 #pragma once
-// The run loop of the quasi-static route (solver.method = "quasi_static"): the control steps of
-// solver/quasi_static.hpp driving the same observers as an explicit run (ledger, reactions,
-// snapshots, fracture post-processing, summary, pictures).
+// The quasi-static route (solver.method = "quasi_static"): the control increments of
+// quasi_static_stepper.hpp through the same run loop and observers as an explicit run.
 #include "run.hpp"
 
 namespace ldem {

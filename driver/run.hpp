@@ -1,6 +1,6 @@
 #pragma once
-// The run loop: steps the simulation to the end time and drives its observers (ledger and
-// reaction series, snapshots, checkpoints, progress line, summary, pictures).
+// Running a case: its options and status, and the explicit run as an object (the one run loop
+// behind it is run_loop.hpp; the outputs are the observers of outputs.cpp).
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -37,10 +37,10 @@ inline constexpr std::size_t kBarsPerThread = 20000;
 int default_thread_count(std::size_t bars);
 
 // The explicit run as an object, so that it can be stepped from outside (python/): the
-// constructor builds the model and the simulation and opens the outputs (reopens them for a
-// restart); advance() steps; finish() writes the end of the outputs, the fracture
-// post-processing, the summary and the pictures.  run_case is: construct, advance to the end,
-// finish.  However the steps are split between advance() calls, the outputs are the same.
+// constructor builds the model and its stepper (explicit_stepper.hpp), checks and locks the
+// folder and opens the outputs (reopens them for a restart); advance() steps; finish() ends the
+// outputs (fracture post-processing, summary, pictures).  run_case is: construct, advance to the
+// end, finish.  However the steps are split between advance() calls, the outputs are the same.
 class ExplicitRun {
  public:
   // Throws CaseError / std::runtime_error for setup and I/O failures (as run_case).
@@ -78,7 +78,6 @@ class ExplicitRun {
   void on_record(RecordObserver observer);
 
  private:
-  RunStatus finish_outputs();
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

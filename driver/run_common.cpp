@@ -1,6 +1,7 @@
-// The run loops' dealings with the world outside the simulation: stop signals, the output
-// folder (its lock, stale files of an earlier run), the pictures' child process, and the
-// summary of a run whose output could not be written.  The exit codes these lead to are in
+// The run loop's dealings with the world outside the simulation: stop signals, the output
+// folder (its lock, stale files of an earlier run, the case as run), the pictures' child
+// process, the summary's common parts and the summary of a run whose output could not be
+// written.  The exit codes these lead to are in
 // docs/results_format.md ("Exit codes").
 #include <fcntl.h>
 #include <fmt/format.h>
@@ -9,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <csignal>
@@ -220,6 +222,132 @@ void write_summary_after_output_error(const std::filesystem::path& dir, nlohmann
   std::fprintf(stderr,
                "ldem: error: %s could not be written either: there is no summary of this run\n",
                (dir / "summary.json").string().c_str());
+}
+
+nlohmann::json model_summary(const Model& model) {
+  const CaseSpec& spec = model.spec;
+  const Network& net = model.network();
+  nlohmann::json j;
+  j["case"] = spec.name;
+  j["source"] = spec.source;
+  j["ldem_version"] = LDEM_VERSION;
+  j["nodes"] = net.nodes.size();
+  j["bars"] = net.bars.size();
+  j["bars_by_kind"] = {{"edge", model.lattice.bars_by_kind[0]},
+                       {"centre", model.lattice.bars_by_kind[1]},
+                       {"diagonal", model.lattice.bars_by_kind[2]},
+                       {"mirror", model.lattice.mirror_bars}};
+  j["modules"] = model.lattice.modules;
+  j["notched_bars"] = model.lattice.notched_bars;
+  j["mass"] = model.total_mass();
+  if (model.particles) {
+    const ParticleModel& pm = *model.particles;
+    const double n = static_cast<double>(pm.radius.size());
+    j["front_end"] = "particles";
+    j["particles"] = {
+        {"dimension", pm.dimension},
+        {"count", pm.radius.size()},
+        {"bonds", net.bars.size()},
+        {"unbonded", pm.unbonded_particles},
+        // Mean coordination number: bonds per particle, counted at both ends.
+        {"coordination", n > 0 ? 2.0 * static_cast<double>(net.bars.size()) / n : 0.0},
+        // Of a generated packing in its region (null when the packing came from a file).
+        {"solid_fraction",
+         model.solid_fraction > 0.0 ? nlohmann::json(model.solid_fraction) : nlohmann::json()},
+        {"porosity", model.solid_fraction > 0.0 ? nlohmann::json(1.0 - model.solid_fraction)
+                                                : nlohmann::json()},
+        {"walls", model.rotational.walls.size()}};
+    if (pm.bonds_not_created > 0 || model.spec.particles.crack_count > 0) {
+      j["particles"]["bonds_not_created_by_cracks"] = pm.bonds_not_created;
+    }
+    if (model.rotational.impactor) {
+      const std::size_t s = net.nodes.size() - 1;
+      j["impactor"] = {{"name", model.rotational.impactor->name},
+                       {"node", s},
+                       {"mass", net.nodes.mass[s]},
+                       {"radius", pm.radius[s]}};
+    }
+  }
+  return j;
+}
+
+// [particles.grains]: bonds and broken bonds by phase (strong grain interior, interface of two
+// strong grains, weak phase): the liberation question of Oladele, Bbosa & Weatherley (2021).
+nlohmann::json grain_summary(const Model& model, const State& st) {
+  const Network& net = model.network();
+  const GrainTexture& g = *model.grains;
+  std::size_t bonds[3] = {0, 0, 0}, broken[3] = {0, 0, 0}, weak_particles = 0;
+  for (std::size_t b = 0; b < net.bars.size(); ++b) {
+    const int ph = static_cast<int>(g.phase(net.bars.node_a[b], net.bars.node_b[b]));
+    ++bonds[ph];
+    broken[ph] += st.max_strain[b] >= net.bars.ultimate_strain[b] ? 1 : 0;
+  }
+  std::size_t weak_grains = 0;
+  for (std::uint8_t w : g.weak) weak_grains += w;
+  for (std::uint32_t gr : g.grain) weak_particles += g.weak[gr];
+  return {{"grains", g.weak.size()},
+          {"weak_grains", weak_grains},
+          {"weak_particles", weak_particles},
+          {"bonds", {{"strong", bonds[0]}, {"interface", bonds[1]}, {"weak", bonds[2]}}},
+          {"broken", {{"strong", broken[0]}, {"interface", broken[1]}, {"weak", broken[2]}}}};
+}
+
+nlohmann::json energy_summary(const EnergyLedger& e, double max_relative_balance_error) {
+  return {{"time", e.time},
+          {"external_work", e.external_work},
+          {"kinetic", e.kinetic},
+          {"elastic", e.elastic},
+          {"damping", e.damping},
+          {"fracture", e.fracture},
+          {"fracture_law", e.fracture_law},
+          {"balance_error", e.balance_error()},
+          {"max_relative_balance_error", max_relative_balance_error}};
+}
+
+void write_json_atomically(const std::filesystem::path& file, const nlohmann::json& j) {
+  const auto tmp = std::filesystem::path(file.string() + ".tmp");
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << j.dump(2) << "\n";
+    out.close();
+    if (!out) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      throw OutputError("cannot write " + tmp.string() + ": " + std::strerror(errno));
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, file, ec);
+  if (ec) throw OutputError("cannot rename " + tmp.string() + ": " + ec.message());
+}
+
+std::string write_case_as_run(const std::filesystem::path& dir, const std::string& case_text,
+                              const std::vector<std::string>& overrides, const std::string& source,
+                              const std::string& resolved_toml) {
+  std::string text;
+  if (overrides.empty() || resolved_toml.empty()) {
+    text = case_text;
+  } else {
+    text = "# The case as run: " + source + " with\n";
+    for (std::string o : overrides) {
+      std::replace(o.begin(), o.end(), '\n', ' ');
+      text += "#   --set " + o + "\n";
+    }
+    text +=
+        "# resolved (comments of the file dropped; docs/case_reference.md, \"--set "
+        "overrides\")\n";
+    text += resolved_toml;
+  }
+  std::ofstream out(dir / "case.toml", std::ios::binary | std::ios::trunc);
+  out << text;
+  out.close();
+  if (!out) throw OutputError("cannot write " + (dir / "case.toml").string());
+  return text;
+}
+
+Pictures draw_pictures(const std::filesystem::path& dir) {
+  return draw_pictures_in_child(
+      dir, access("/usr/bin/python3", X_OK) == 0 ? "/usr/bin/python3" : "python3");
 }
 
 }  // namespace ldem::detail
