@@ -12,6 +12,7 @@ std::unique_ptr<Observer> progress_line(const RunContext&);
 std::unique_ptr<Observer> results_h5(const RunContext&);
 std::unique_ptr<Observer> csv_series(const RunContext&);
 std::unique_ptr<Observer> fracture_tracking(const RunContext&);
+std::unique_ptr<Observer> broken_bars_csv(const RunContext&);
 std::unique_ptr<Observer> summary_json(const RunContext&);
 std::unique_ptr<Observer> pictures(const RunContext&);
 std::unique_ptr<Observer> closing_report(const RunContext&);
@@ -23,6 +24,7 @@ Observers make_observers(const RunContext& ctx) {
       results_h5,         // results.h5 + results.xdmf
       csv_series,         // energy.csv + reactions.csv
       fracture_tracking,  // fracture.csv, /fracture, summary "fracture"
+      broken_bars_csv,    // broken_bars.csv
       summary_json,       // summary.json
       pictures,           // damage.png, crack.svg, energy.png
       closing_report,     // stdout
