@@ -1,5 +1,6 @@
 #pragma once
-// The fracture observer: at the end of a run, the shared fracture post-processing
+// The fracture analysis of a run (called at its end by the fracture_tracking observer,
+// outputs/fracture_tracking.cpp, and mid-run by the Python module): the shared post-processing
 // (fracture/) reads the network and the bars' states through the front-end-neutral FractureInput
 // and reports crack length and speed, branching, fractured area and fragments.  The crack
 // history is rebuilt from the bars' break times (recorded every solver.tracking_interval steps),

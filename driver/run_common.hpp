@@ -1,7 +1,7 @@
 #pragma once
-// Pieces both run loops share (run.cpp: explicit dynamics, quasi_static_run.cpp: quasi-static
-// loading): the model's part of summary.json, atomic JSON writes, the pictures, stop signals,
-// the output folder's checks and lock (run_common.cpp).
+// What the run loop (run_loop.hpp), its fronts (run.cpp, quasi_static_run.cpp) and the
+// observers (outputs/) share: the model's part of summary.json, atomic JSON writes, the case as
+// run, the pictures, stop signals, the output folder's checks and lock (run_common.cpp).
 #include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
