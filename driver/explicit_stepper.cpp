@@ -140,12 +140,14 @@ void ExplicitStepper::load(Checkpoint& cp) {
 }
 
 void ExplicitStepper::summarise(nlohmann::json& summary, const std::string& status) const {
-  (void)status;
   summary["solver"] = "explicit";
   summary["dt"] = sim_->dt();
   summary["critical_dt"] = sim_->critical_time_step();
   summary["threads"] = threads_;
-  summary["max_balance_error"] = model_.spec.output.max_balance_error;
+  // The threshold the end status was judged by (exit code 5), in the summary of an ended run.
+  if (status != "running" && status != "output_error" && status != "internal_error") {
+    summary["max_balance_error"] = model_.spec.output.max_balance_error;
+  }
   if (model_.rotational.failure.enabled) {
     summary["stress_criterion"] = {
         {"tensile_strength", model_.rotational.failure.tensile_strength},
