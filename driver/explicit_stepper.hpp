@@ -22,6 +22,9 @@ class ExplicitStepper final : public Stepper {
   [[nodiscard]] std::vector<double> bar_damage() const override { return sim_->bar_damage(); }
   [[nodiscard]] std::size_t broken_bar_count() const override { return sim_->broken_bar_count(); }
   [[nodiscard]] std::size_t crushed_bar_count() const override { return sim_->crushed_bar_count(); }
+  [[nodiscard]] FractureInputData fracture_input() const override {
+    return ldem::fracture_input(model_, state(), bar_damage());
+  }
   [[nodiscard]] const EnergyLedger& ledger() const override;
   [[nodiscard]] const Reading& reading() const override { return reading_; }
   [[nodiscard]] const RunMetadata& metadata() const override { return meta_; }

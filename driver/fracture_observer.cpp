@@ -17,41 +17,54 @@
 
 namespace ldem {
 
-nlohmann::json observe_fracture(const Model& model, const State& st,
-                                const std::vector<double>& damage,
-                                const std::filesystem::path& dir) {
+FractureInputData fracture_input(const Model& model, const State& st, std::vector<double> damage) {
   const Network& net = model.network();
   const std::size_t nb = net.bars.size();
-  std::vector<std::uint8_t> broken(nb), notch(nb);
-  std::vector<double> break_time(st.break_time);
+  FractureInputData d;
+  d.broken.resize(nb);
+  d.initially_broken.resize(nb);
+  d.break_time = st.break_time;
   for (std::size_t b = 0; b < nb; ++b) {
-    broken[b] = st.max_strain[b] >= net.bars.ultimate_strain[b] ? 1 : 0;
-    notch[b] = net.initial_max_strain[b] >= net.bars.ultimate_strain[b] ? 1 : 0;
-    if (notch[b]) break_time[b] = -1.0;  // broken from the start, not during the run
+    d.broken[b] = st.max_strain[b] >= net.bars.ultimate_strain[b] ? 1 : 0;
+    d.initially_broken[b] = net.initial_max_strain[b] >= net.bars.ultimate_strain[b] ? 1 : 0;
+    if (d.initially_broken[b]) d.break_time[b] = -1.0;  // broken from the start, not in the run
   }
-  fracture::FractureInput in;
+  // The impactor (last node, no bonds) is no fragment of the specimen: it weighs nothing here.
+  d.mass = net.nodes.mass;
+  if (model.rotational.impactor && !d.mass.empty()) d.mass.back() = 0.0;
+  d.damage = std::move(damage);
+  fracture::FractureInput& in = d.input;
   in.x = net.nodes.x;
   in.y = net.nodes.y;
   in.z = net.nodes.z;
-  // The impactor (last node, no bonds) is no fragment of the specimen: it weighs nothing here.
-  std::vector<double> mass = net.nodes.mass;
-  if (model.rotational.impactor && !mass.empty()) mass.back() = 0.0;
-  in.mass = mass;
+  in.mass = d.mass;
   in.node_a = net.bars.node_a;
   in.node_b = net.bars.node_b;
   in.fracture_area = net.bars.fracture_area;
-  in.damage = damage;
-  in.broken = broken;
-  in.initially_broken = notch;
-  in.break_time = break_time;
+  in.damage = d.damage;
+  in.broken = d.broken;
+  in.initially_broken = d.initially_broken;
+  in.break_time = d.break_time;
   in.length_scale = net.spacing;
   // Plates are analysed in their plane; 3D blocks across their thinnest extent.
   int thin = 0;
-  for (int d = 1; d < 3; ++d) {
-    if (net.box_max[d] - net.box_min[d] < net.box_max[thin] - net.box_min[thin]) thin = d;
+  for (int k = 1; k < 3; ++k) {
+    if (net.box_max[k] - net.box_min[k] < net.box_max[thin] - net.box_min[thin]) thin = k;
   }
   in.projection_normal = {thin == 0 ? 1.0 : 0.0, thin == 1 ? 1.0 : 0.0, thin == 2 ? 1.0 : 0.0};
+  return d;
+}
 
+nlohmann::json observe_fracture(const Model& model, const State& st,
+                                const std::vector<double>& damage,
+                                const std::filesystem::path& dir) {
+  const FractureInputData d = fracture_input(model, st, damage);
+  return observe_fracture(model, d.input, st.time, dir);
+}
+
+nlohmann::json observe_fracture(const Model& model, const fracture::FractureInput& in,
+                                double end_time, const std::filesystem::path& dir) {
+  const Network& net = model.network();
   fracture::CrackAnalysisOptions options;
   for (const SymmetrySpec& sym : model.spec.lattice.symmetry) {
     fracture::MirrorPlane plane;
@@ -76,7 +89,7 @@ nlohmann::json observe_fracture(const Model& model, const State& st,
   speed.window_time = model.spec.output.crack_speed_window;
   speed.min_window_samples = 5;
   fracture::CrackTracker tracker(options, speed);
-  const double last = st.time;
+  const double last = end_time;
   std::vector<double> times;
   const std::size_t samples = 200;
   for (std::size_t i = 1; i <= samples; ++i) {
@@ -122,7 +135,7 @@ nlohmann::json observe_fracture(const Model& model, const State& st,
   }
 
   const fracture::FractureReport report =
-      fracture::make_fracture_report(in, st.time, options, &tracker, c_r);
+      fracture::make_fracture_report(in, end_time, options, &tracker, c_r);
   nlohmann::json j = fracture::to_json(report);
   j["rayleigh_speed_note"] = c_r_note;
 

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "../fracture/fracture_input.hpp"
 #include "../solver/simulation.hpp"
 #include "model.hpp"
 
@@ -21,5 +22,27 @@ namespace ldem {
 nlohmann::json observe_fracture(const Model& model, const State& state,
                                 const std::vector<double>& damage,
                                 const std::filesystem::path& dir);
+// The same from the fracture input of a run at `end_time` (Stepper::fracture_input).
+nlohmann::json observe_fracture(const Model& model, const fracture::FractureInput& input,
+                                double end_time, const std::filesystem::path& dir);
+
+// The front-end-neutral description of the model's bars in `state` that the analysis reads:
+// reference positions, masses (the impactor weighing nothing), bars, their damage, which are
+// broken (and which a notch cut, with break time −1), the length scale and the plane of
+// projection.  `input` views the model's arrays and the ones held here, so the holder is
+// move-only (a moved vector keeps its buffer, a copy would not).
+struct FractureInputData {
+  std::vector<double> mass, damage, break_time;
+  std::vector<std::uint8_t> broken, initially_broken;
+  fracture::FractureInput input;
+  FractureInputData() = default;
+  FractureInputData(FractureInputData&&) noexcept = default;
+  FractureInputData& operator=(FractureInputData&&) noexcept = default;
+  FractureInputData(const FractureInputData&) = delete;
+  FractureInputData& operator=(const FractureInputData&) = delete;
+  ~FractureInputData() = default;
+};
+FractureInputData fracture_input(const Model& model, const State& state,
+                                 std::vector<double> damage);
 
 }  // namespace ldem

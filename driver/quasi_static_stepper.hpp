@@ -29,6 +29,9 @@ class QuasiStaticStepper final : public Stepper {
   [[nodiscard]] std::size_t crushed_bar_count() const override {
     return solver_->crushed_bar_count();
   }
+  [[nodiscard]] FractureInputData fracture_input() const override {
+    return ldem::fracture_input(model_, state(), bar_damage());
+  }
   [[nodiscard]] const EnergyLedger& ledger() const override { return solver_->ledger(); }
   [[nodiscard]] const Reading& reading() const override { return solver_->reading(); }
   [[nodiscard]] const RunMetadata& metadata() const override { return meta_; }

@@ -17,6 +17,7 @@
 #include "../solver/energy_ledger.hpp"
 #include "../solver/simulation.hpp"
 #include "../solver/state.hpp"
+#include "fracture_observer.hpp"
 #include "run.hpp"
 
 namespace ldem {
@@ -43,6 +44,8 @@ class Stepper {
   [[nodiscard]] virtual std::vector<double> bar_damage() const = 0;
   [[nodiscard]] virtual std::size_t broken_bar_count() const = 0;
   [[nodiscard]] virtual std::size_t crushed_bar_count() const = 0;
+  // What the fracture analysis reads of the current state (fracture_observer.hpp).
+  [[nodiscard]] virtual FractureInputData fracture_input() const = 0;
   // The ledger and the reading of the last record (the reading with the columns of metadata()).
   [[nodiscard]] virtual const EnergyLedger& ledger() const = 0;
   [[nodiscard]] virtual const Reading& reading() const = 0;

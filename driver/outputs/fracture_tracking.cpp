@@ -14,8 +14,9 @@ class FractureTracking final : public Observer {
   void on_finish(RunContext& ctx) override {
     if (ctx.status == RunStatus::blowup) return;
     try {
+      const FractureInputData input = ctx.stepper.fracture_input();
       ctx.summary["fracture"] =
-          observe_fracture(ctx.model, ctx.stepper.state(), ctx.stepper.bar_damage(), ctx.dir);
+          observe_fracture(ctx.model, input.input, ctx.stepper.time(), ctx.dir);
     } catch (const OutputError&) {
       throw;
     } catch (const std::exception& e) {
