@@ -46,6 +46,10 @@ add_test(NAME validation/ladder
 set_tests_properties(validation/ladder PROPERTIES LABELS slow TIMEOUT 300)
 
 # The ladder's fracture-mechanics rungs (cases/08-10), one ctest each.
+# The Python package of the loop (loop/ldemloop: the dataset loader, the kinds, the loop, the closed
+# forms of the ladder) for the Python tests: on their module path through the environment, as
+# scripts/setup.sh's ldemloop.pth puts it for a user.
+set(LDEM_LOOP_ENV PYTHONPATH=${PROJECT_SOURCE_DIR}/loop)
 add_subdirectory(cases)
 
 # The Zhang-Paulino benchmark, short version (case 1 only): the run completes, its ledger closes,
@@ -99,10 +103,6 @@ add_test(NAME validation/calibration_scaling
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/validation/calibration/calibrate.py scaling
                  --ldem $<TARGET_FILE:ldem> --out ${CMAKE_BINARY_DIR}/validation_calibration_scaling)
 set_tests_properties(validation/calibration_scaling PROPERTIES LABELS slow TIMEOUT 120)
-
-# The Python package of the loop (loop/ldemloop: the dataset loader, the kinds, the loop) for the Python tests:
-# on their module path through the environment, as scripts/setup.sh's ldemloop.pth puts it for a user.
-set(LDEM_LOOP_ENV PYTHONPATH=${PROJECT_SOURCE_DIR}/loop)
 
 add_subdirectory(fuzz)
 

@@ -8,7 +8,7 @@ Runs cases/08_griffith_plate/case.toml for several crack half-lengths a (--set o
 plate, the notch and the mouth gauges), reads the peak of the remote stress sigma = F/(b·Lc) from
 reactions.csv and compares it with LEFM, sigma_c = K_Ic/(sqrt(pi·a)·F(a/b)), K_Ic = sqrt(E'·G_f),
 E' the lattice's plane-strain modulus, F Feddersen's secant with Tada's polynomial
-(validation/ladder/fracture_mechanics.py; docs/theory.md §10).  It prints the table and the
+(loop/ldemloop/fracture_mechanics.py; docs/theory.md §10).  It prints the table and the
 checks, and exits 1 if a check fails (2 if a run fails).
 
 Quick (the ctest, three runs): Lc = 25 µm (l_ch = 7·Lc), a = 4, 8, 16 Lc.  --full adds the longer
@@ -26,8 +26,7 @@ import tempfile
 from concurrent.futures import ThreadPoolExecutor
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(HERE)), "validation", "ladder"))
-import fracture_mechanics as fm  # noqa: E402
+from ldemloop import fracture_mechanics as fm  # noqa: E402  (the package: scripts/setup.sh)
 
 CASE = os.path.join(HERE, "case.toml")
 E = 3.24e9

@@ -26,8 +26,7 @@ import h5py
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(HERE)), "validation", "ladder"))
-import fracture_mechanics as fm  # noqa: E402
+from ldemloop import fracture_mechanics as fm  # noqa: E402  (the package: scripts/setup.sh)
 
 CASE = os.path.join(HERE, "case.toml")
 E = 3.24e9

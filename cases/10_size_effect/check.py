@@ -7,7 +7,7 @@
 Runs cases/10_size_effect/case.toml at several depths D (S = 4·D, a0 = D/2, every length scaled
 with D at fixed Lc and material, by --set overrides), reads the peak load P (reactions.csv),
 sigma_N = 3·P·S/(2·t·D²), and fits Bažant's law sigma_N = B·f_t/sqrt(1 + D/D_0) by his linear
-regression (validation/ladder/fracture_mechanics.py; docs/theory.md §10).  It checks that the
+regression (loop/ldemloop/fracture_mechanics.py; docs/theory.md §10).  It checks that the
 strength falls with D, that the law fits, that every beam lies below LEFM and that the apparent
 fracture energy of the largest beams (the size-effect method's G_f from the slope of 1/sigma_N² in
 D) does not exceed the bars' G_f; it reports the fit's B, D_0 and c_f = D_0·g/g′ against l_ch and
@@ -30,8 +30,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(HERE)), "validation", "ladder"))
-import fracture_mechanics as fm  # noqa: E402
+from ldemloop import fracture_mechanics as fm  # noqa: E402  (the package: scripts/setup.sh)
 
 CASE = os.path.join(HERE, "case.toml")
 ALPHA0 = 0.5

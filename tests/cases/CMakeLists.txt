@@ -7,5 +7,5 @@ set(LDEM_LADDER_RUNGS 08_griffith_plate 09_energy_release_rate 10_size_effect)
 foreach(rung ${LDEM_LADDER_RUNGS})
   add_test(NAME cases/${rung}
            COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/cases/${rung}/check.py $<TARGET_FILE:ldem>)
-  set_tests_properties(cases/${rung} PROPERTIES LABELS slow TIMEOUT 300)
+  set_tests_properties(cases/${rung} PROPERTIES LABELS slow TIMEOUT 300 ENVIRONMENT "${LDEM_LOOP_ENV}")
 endforeach()

@@ -9,7 +9,7 @@
 2. Every module imports alone, in a fresh interpreter (an order-dependent import fails here).
 3. Every kind of the registry is a kind.CurveKind or kind.TableKind, in the module named after it, with a
    schema (specimen keys, axes) and a section of validation/measured/FORMAT.md naming it.
-4. No file under loop/, validation/, tests/, post/, notebooks/ or python/ edits the module path (`sys.path`):
+4. No file under loop/, validation/, tests/, post/, notebooks/, python/, cases/, scripts/ or bench/ edits the module path (`sys.path`):
    scripts find the package through the .pth file scripts/setup.sh writes, or `python3 -m`, and the tests
    through the environment ctest gives them.
 """
@@ -167,7 +167,7 @@ def main():
                   (type(k).__mro__, sorted(k.specimen_keys), f"`{name}`" in fmt))
 
         edits = []
-        for top in ("loop", "validation", "tests", "post", "notebooks", "python"):
+        for top in ("loop", "validation", "tests", "post", "notebooks", "python", "cases", "scripts", "bench"):
             for d, _, files in os.walk(os.path.join(ROOT, top)):
                 for f in files:
                     if not f.endswith((".py", ".ipynb")):
@@ -176,7 +176,7 @@ def main():
                     text = open(path, encoding="utf-8", errors="replace").read()
                     for m in re.finditer(r"sys\.path\.(insert|append|extend)|sys\.path\s*(\+=|=[^=])", text):
                         edits.append(f"{os.path.relpath(path, ROOT)}:{text[:m.start()].count(chr(10)) + 1}")
-        check("no sys.path edits in loop/, validation/, tests/, post/, notebooks/, python/", not edits,
+        check("no sys.path edits in loop/, validation/, tests/, post/, notebooks/, python/, cases/, scripts/, bench/", not edits,
               ", ".join(edits))
     print("passed" if not failed else f"{failed} failed")
     return 1 if failed else 0
