@@ -1249,7 +1249,7 @@ void read_particles(const TableReader& top, CaseSpec& spec) {
   p.radius_factor = b.number_or("radius_factor", p.radius_factor);
   require_positive(b, "radius_factor", p.radius_factor, "lambda (R_b = lambda min(r_i, r_j))");
   if (p.stress_criterion) {
-    // Elastic bonds: the particles' stress breaks them (solver/particle_stress.hpp).
+    // Elastic bonds: the particles' stress breaks them (particles/particle_stress.hpp).
     for (const char* key : {"tensile_strength", "fracture_energy", "cohesion", "friction_angle"}) {
       b.check(!b.has(key), key,
               "belongs to the bond criterion: with particles.failure.criterion = \"stress\" the "

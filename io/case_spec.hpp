@@ -86,7 +86,7 @@ struct ParticlesSpec {
   // Failure ([particles.failure]): "bond" (default: each bond's Rocha/Hillerborg law and the
   // optional Mohr–Coulomb limit) or "stress" (the GranOO refractory study: elastic bonds, and every
   // bond of a particle breaks when its virial stress has σ1 > σ_t or σ3 < −σ_c;
-  // solver/particle_stress.hpp).
+  // particles/particle_stress.hpp).
   bool stress_criterion = false;
   double failure_tensile_strength = 0.0;      // σ_t [Pa]
   double failure_compressive_strength = 0.0;  // σ_c [Pa], positive
