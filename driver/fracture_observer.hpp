@@ -3,8 +3,8 @@
 // outputs/fracture_tracking.cpp, and mid-run by the Python module): the shared post-processing
 // (fracture/) reads the network and the bars' states through the front-end-neutral FractureInput
 // and reports crack length and speed, branching, fractured area and fragments.  The crack
-// history is rebuilt from the bars' break times (recorded every solver.tracking_interval steps),
-// so nothing is analysed inside the time-step loop.
+// history is rebuilt from the bars' break times (stamped by the bar loop at the step each bar
+// breaks), so nothing is analysed inside the time-step loop.
 #include <filesystem>
 #include <nlohmann/json.hpp>
 

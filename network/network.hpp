@@ -1,6 +1,6 @@
 #pragma once
-// One network of nodes and bars, whatever built it (the cubic lattice now, bonded particles
-// later).  Structure of arrays: the bar loop streams through contiguous columns.
+// One network of nodes and bars, whatever built it (the cubic lattice or the bonded particles).
+// Structure of arrays: the bar loop streams through contiguous columns.
 //
 // Deterministic parallel scatter: bars are stored grouped by *slab* (a band of the domain along
 // one axis, wider than any bar) and the slabs are two-coloured (even, odd).  Two slabs of one

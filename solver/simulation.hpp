@@ -34,7 +34,9 @@ struct SolverSettings {
   double end_time = 0.0;   // [s]
   // Components fixed for every node (plane strain: {false, false, true}).
   std::array<bool, 3> fixed_component{false, false, false};
-  int tracking_interval = 10;  // unused since break times are stamped in the bar loop
+  // solver.tracking_interval, read and ignored so that older case files still run: the bar loop
+  // stamps every break at its step, so there is nothing to track at an interval.
+  int tracking_interval = 10;
 };
 
 class Simulation {
