@@ -8,8 +8,8 @@
 // force and length of the last evaluation, break times), summed per slab so the ledger is the
 // same bits for any thread count.  Two models exist:
 //   - the lattice bars (simulation.cpp, LatticeBarForces): the bar loop, the default;
-//   - bonded particles (particles/bonded_particle_forces.hpp): bonds as beams, contacts, walls,
-//     an impactor, with rotations.
+//   - bonded particles (the particle front end's BondedParticleForces): bonds as beams,
+//     contacts, walls, an impactor, with rotations.
 // The integrator calls the model once per step (a few virtual calls per step and per block of
 // its node loop, none per bar).  The quasi-static solver (quasi_static.hpp) has its own loop and
 // its own tangent assembly of the lattice bars; it uses no force model.

@@ -33,8 +33,8 @@ struct Quaternion {
 };
 
 // The steps of the update below for T = double or a lane vector (several particles at once, one
-// per lane: particles/bonded_particle_forces.cpp), so that every lane does the scalar operations in
-// the scalar order.  Sqrt is √ per element.
+// per lane, as the particle front end's bond loop does), so that every lane does the scalar
+// operations in the scalar order.  Sqrt is √ per element.
 template <class T>
 struct QuaternionLanes {
   T w, x, y, z;

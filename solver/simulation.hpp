@@ -11,7 +11,7 @@
 // produces it: R = m·(1 + D_f·Δt/2)·(v_prescribed − v_free)/Δt.
 //
 // The forces come from a force model (force_model.hpp), chosen once: the lattice bars (the
-// default), or bonded particles (particles/bonded_particle_forces.hpp), which add rotations:
+// default), or the bonded particles of the particle front end, which add rotations:
 // the integrator then advances ω and q the same way (rotation_step.hpp).
 #include <cstdint>
 #include <functional>
@@ -73,8 +73,7 @@ class Simulation {
   std::size_t scan_broken_bars();
 
   [[nodiscard]] const Network& network() const { return net_; }
-  // The force model (particles/bonded_particle_forces.hpp: bonded_particles(sim) for the
-  // particles' own queries).
+  // The force model (the particle front end reaches its own model's queries through it).
   [[nodiscard]] const ForceModel& force_model() const { return *model_; }
   [[nodiscard]] ForceModel& force_model() { return *model_; }
   [[nodiscard]] const State& state() const { return state_; }

@@ -35,8 +35,8 @@ struct State {
   // Running integrals of the energy ledger.
   EnergyIntegrals integrals;
 
-  // --- Particles only (empty for the lattice; particles/bonded_particle_forces.hpp)
-  // ----------------- Angular velocities ω_{n−1/2} [rad/s] (world frame) and orientations q_n (unit
+  // --- Particles only (empty for the lattice; the particle front end's force model) ---------
+  // Angular velocities ω_{n−1/2} [rad/s] (world frame) and orientations q_n (unit
   // quaternion w, x, y, z relative to the reference orientation) of each particle.
   std::vector<double> wx, wy, wz;
   std::vector<double> qw, qx, qy, qz;
