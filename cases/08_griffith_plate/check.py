@@ -17,12 +17,10 @@ sampling) and the coarse lattice Lc = 50 µm (l_ch = 3.5·Lc), where LEFM stops 
 process zone is not resolved; --markdown FILE writes the tables for validation/ladder/README.md.
 """
 
-import argparse
 import math
 import os
 import shutil
 import sys
-import tempfile
 from concurrent.futures import ThreadPoolExecutor
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -83,16 +81,7 @@ def el_haddad(a_m, b_m):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("ldem")
-    ap.add_argument("--full", action="store_true", help="the validation series (~10 min)")
-    ap.add_argument("--out", help="keep the runs in this folder")
-    ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--markdown", help="write the tables to this file (markdown)")
-    args = ap.parse_args()
-    ldem = fm.check_ldem(args.ldem)
-    work = os.path.abspath(args.out) if args.out else tempfile.mkdtemp(prefix="ldem_griffith_")
-    os.makedirs(work, exist_ok=True)
+    args, ldem, work = fm.series_arguments(__doc__, "ldem_griffith_")
 
     fine = dict(lc=2.5e-5, b=32, h=64, steps=30, cmod=1.15)
     runs = [dict(fine, a=a) for a in (4, 8, 16)]

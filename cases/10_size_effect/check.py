@@ -19,12 +19,10 @@ range of 4).  --full: D = 4 to 32 Lc (a range of 8), and the PMMA of steps 8-9 o
 (l_ch = 3.5·Lc), a lattice too coarse for its process zone; --markdown FILE writes the tables.
 """
 
-import argparse
 import math
 import os
 import shutil
 import sys
-import tempfile
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -101,16 +99,7 @@ def analyse(material, res):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("ldem")
-    ap.add_argument("--full", action="store_true", help="the validation series (~10 min)")
-    ap.add_argument("--out", help="keep the runs in this folder")
-    ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--markdown", help="write the tables to this file (markdown)")
-    args = ap.parse_args()
-    ldem = fm.check_ldem(args.ldem)
-    work = os.path.abspath(args.out) if args.out else tempfile.mkdtemp(prefix="ldem_size_")
-    os.makedirs(work, exist_ok=True)
+    args, ldem, work = fm.series_arguments(__doc__, "ldem_size_")
 
     runs = [("concrete", d) for d in ((4, 8, 16, 32) if args.full else (4, 8, 16))]
     if args.full:

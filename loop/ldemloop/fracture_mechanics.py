@@ -7,9 +7,11 @@ Debian python3 with numpy only.
 
 import json
 import math
+import argparse
 import os
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -108,6 +110,22 @@ def check_ldem(path):
     if not os.access(ldem, os.X_OK):
         sys.exit(f"{path} is not an executable")
     return ldem
+
+
+def series_arguments(doc, prefix):
+    """The command line of a ladder check that runs a series (cases/08, cases/10): LDEM, --full,
+    --out, --jobs, --markdown. Returns (args, the checked ldem path, the work folder, which exists)."""
+    ap = argparse.ArgumentParser(description=doc.splitlines()[0])
+    ap.add_argument("ldem")
+    ap.add_argument("--full", action="store_true", help="the validation series (~10 min)")
+    ap.add_argument("--out", help="keep the runs in this folder")
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--markdown", help="write the tables to this file (markdown)")
+    args = ap.parse_args()
+    ldem = check_ldem(args.ldem)
+    work = os.path.abspath(args.out) if args.out else tempfile.mkdtemp(prefix=prefix)
+    os.makedirs(work, exist_ok=True)
+    return args, ldem, work
 
 
 # ---- tables ------------------------------------------------------------------------------------
