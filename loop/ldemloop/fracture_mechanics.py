@@ -5,9 +5,9 @@ cases/10_size_effect/check.py (docs/theory.md §10 states the formulas and their
 Debian python3 with numpy only.
 """
 
+import argparse
 import json
 import math
-import argparse
 import os
 import subprocess
 import sys
