@@ -46,9 +46,18 @@ std::string describe_decomposition(const Model& model, int ranks) {
       "  per step: {} B of halo positions, {:.0f} B of gauge forces ({} gauge nodes), {:.0f} B "
       "of block sums; {} bars computed for {} ({:.2f}x)\n",
       24 * halo_total, gauge_bytes, d.gauge_nodes.size(), block_bytes, computed_total,
-      net.first_mirror_bar(),
+      net.bars.size(),
       static_cast<double>(computed_total) /
-          static_cast<double>(std::max<std::size_t>(1, net.first_mirror_bar())));
+          static_cast<double>(std::max<std::size_t>(1, net.bars.size())));
+  const std::size_t mirror = net.bars.size() - net.first_mirror_bar();
+  if (mirror > 0) {
+    // Each rank computes the mirror bars of its own nodes; one computes them all (their
+    // partials and states), their other nodes in its halo (decomposition.hpp).
+    out += fmt::format(
+        "  mirror bars: {}, all computed on rank {} (their ledger partial), the others' own on "
+        "each rank\n",
+        mirror, d.mirror_owner);
+  }
   return out;
 }
 

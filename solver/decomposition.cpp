@@ -14,6 +14,12 @@ int Decomposition::owner_of_node(std::size_t node) const {
   return static_cast<int>(it - node_begin.begin()) - 1;
 }
 
+std::pair<std::size_t, std::size_t> Decomposition::group_bars(const Network& net, std::size_t g) {
+  const Bars& bars = net.bars;
+  if (g == bars.slab_count()) return {net.first_mirror_bar(), bars.size()};
+  return {bars.slab_begin[g], bars.slab_begin[g + 1]};
+}
+
 std::size_t Decomposition::halo_nodes(int r) const {
   std::size_t count = 0;
   for (const Link& l : receive[static_cast<std::size_t>(r)]) count += l.nodes.size();
@@ -23,11 +29,6 @@ std::size_t Decomposition::halo_nodes(int r) const {
 Decomposition Decomposition::plan(const Network& net, std::size_t block_size, int ranks,
                                   std::vector<std::uint32_t> gauge_nodes) {
   if (ranks < 1) throw std::invalid_argument("the rank count must be at least 1");
-  if (!net.mirror_axis.empty() && ranks > 1) {
-    throw std::invalid_argument(
-        "symmetry planes (mirror bars) are not supported under MPI yet: run this case on one "
-        "process");
-  }
   Decomposition d;
   const std::size_t R = static_cast<std::size_t>(ranks);
   d.ranks = ranks;
@@ -89,17 +90,46 @@ Decomposition Decomposition::plan(const Network& net, std::size_t block_size, in
     d.owned_slabs[owner].push_back(static_cast<std::uint32_t>(s));
     d.owned_bars[owner] += bars.slab_begin[s + 1] - bars.slab_begin[s];
   }
-  // Halo: the nodes of a rank's slabs that another rank owns.
+  // Mirror bars: each rank computes those of its own nodes (their forces complete, in stored
+  // order after the slabs); the rank owning most of their nodes (the lowest on a tie) computes
+  // every one, for the group's partials and bar states.
+  const std::size_t first_mirror = net.first_mirror_bar();
+  d.mirror_bars.assign(R, {});
+  if (first_mirror < bars.size()) {
+    std::vector<std::size_t> mirror_nodes(R, 0);
+    for (std::size_t b = first_mirror; b < bars.size(); ++b) {
+      ++mirror_nodes[static_cast<std::size_t>(d.owner_of_node(bars.node_a[b]))];
+    }
+    d.mirror_owner = static_cast<int>(std::max_element(mirror_nodes.begin(), mirror_nodes.end()) -
+                                      mirror_nodes.begin());
+    for (std::size_t b = first_mirror; b < bars.size(); ++b) {
+      const std::size_t q = static_cast<std::size_t>(d.owner_of_node(bars.node_a[b]));
+      for (std::size_t r = 0; r < R; ++r) {
+        if (r == q || r == static_cast<std::size_t>(d.mirror_owner)) {
+          d.mirror_bars[r].push_back(static_cast<std::uint32_t>(b));
+        }
+      }
+    }
+    d.owned_slabs[static_cast<std::size_t>(d.mirror_owner)].push_back(
+        static_cast<std::uint32_t>(d.slabs));
+    d.owned_bars[static_cast<std::size_t>(d.mirror_owner)] += bars.size() - first_mirror;
+  }
+  // Halo: the nodes of a rank's slabs and mirror bars that another rank owns.
   d.receive.assign(R, {});
   d.send.assign(R, {});
   for (std::size_t r = 0; r < R; ++r) {
-    if (d.slab_end[r] == 0) continue;
-    const std::size_t b0 = bars.slab_begin[d.slab_lo[r]], b1 = bars.slab_begin[d.slab_end[r]];
-    d.computed_bars[r] = b1 - b0;
     std::vector<std::uint32_t> foreign;
-    for (std::size_t b = b0; b < b1; ++b) {
-      for (std::uint32_t n : {bars.node_a[b], bars.node_b[b]}) {
-        if (n < d.node_begin[r] || n >= d.node_begin[r + 1]) foreign.push_back(n);
+    const auto add_foreign = [&](std::uint32_t n) {
+      if (n < d.node_begin[r] || n >= d.node_begin[r + 1]) foreign.push_back(n);
+    };
+    for (std::uint32_t b : d.mirror_bars[r]) add_foreign(bars.node_a[b]);
+    d.computed_bars[r] = d.mirror_bars[r].size();
+    if (d.slab_end[r] != 0) {
+      const std::size_t b0 = bars.slab_begin[d.slab_lo[r]], b1 = bars.slab_begin[d.slab_end[r]];
+      d.computed_bars[r] += b1 - b0;
+      for (std::size_t b = b0; b < b1; ++b) {
+        add_foreign(bars.node_a[b]);
+        add_foreign(bars.node_b[b]);
       }
     }
     std::sort(foreign.begin(), foreign.end());

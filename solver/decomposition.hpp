@@ -15,11 +15,18 @@
 // nodes) are known on every rank: their owners share their bar force, and each rank advances
 // them itself, from the same values, in the same way.
 //
+// Mirror bars (a symmetry plane, network.hpp) are summed after both colours, in stored order, as
+// their own group `slabs` (the ledger's last partial).  Each rank computes the mirror bars of its
+// own nodes, so that their forces end in the single-process order; one rank, mirror_owner (the
+// one owning most of their nodes), computes all of them, in stored order, and contributes the
+// group's partials and bar states: the other mirror nodes are in its halo.
+//
 // Which network splits well: nodes numbered along the slab axis (the cubic lattice numbers them
 // x-slowest and its slabs run along its longest axis, x on a tie).  Other numberings stay
 // correct but a rank's hull grows (ldem info --ranks N shows it).
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "../network/network.hpp"
@@ -34,8 +41,12 @@ struct Decomposition {
   std::vector<std::size_t> block_begin;  // ranks + 1
   std::vector<std::size_t> node_begin;   // ranks + 1: owned nodes [node_begin[r], node_begin[r+1])
   std::vector<std::size_t> slab_lo, slab_end;  // per rank: the slabs it computes
-  // Per rank: the slabs whose ledger partials and bar states it contributes (each slab once).
+  // Per rank: the slabs whose ledger partials and bar states it contributes (each slab once);
+  // the mirror group, index `slabs`, is mirror_owner's (when the network has mirror bars).
   std::vector<std::vector<std::uint32_t>> owned_slabs;
+  int mirror_owner = 0;
+  // Per rank: the mirror bars it computes, ascending (every one on mirror_owner).
+  std::vector<std::vector<std::uint32_t>> mirror_bars;
   std::vector<std::size_t> computed_bars, owned_bars;  // per rank
   // Halo: per rank, the peers it receives positions from and, per peer, the nodes (ascending).
   struct Link {
@@ -50,8 +61,11 @@ struct Decomposition {
 
   [[nodiscard]] int owner_of_node(std::size_t node) const;
   [[nodiscard]] std::size_t halo_nodes(int r) const;  // received per step
+  // The bars of group g: slab g, or the mirror bars for g == slabs.
+  [[nodiscard]] static std::pair<std::size_t, std::size_t> group_bars(const Network& net,
+                                                                      std::size_t g);
   // The network split for `ranks` (the blocks shared out by node count).  Throws
-  // std::invalid_argument when it cannot be (more ranks than node blocks; mirror bars).
+  // std::invalid_argument when it cannot be (more ranks than node blocks).
   static Decomposition plan(const Network& net, std::size_t block_size, int ranks,
                             std::vector<std::uint32_t> gauge_nodes);
 };

@@ -65,9 +65,15 @@ class LatticeBarForces final : public ForceModel {
   // the forces of the nodes these slabs' bars reach and of the owned nodes [own_lo, own_end) are
   // zeroed before the bar loop: no other node's force is read (a gauge node's comes from its
   // owner, Simulation::share_gauge_forces).
-  void compute_slabs(std::size_t lo, std::size_t end, std::size_t own_lo, std::size_t own_end) {
+  // The mirror bars computed are `mirror_bars` (ascending); only those of owned nodes add
+  // their force (decomposition.hpp).
+  void compute_slabs(std::size_t lo, std::size_t end, std::size_t own_lo, std::size_t own_end,
+                     const std::vector<std::uint32_t>& mirror_bars) {
     slab_lo_ = lo;
     slab_end_ = end;
+    mirror_bars_ = &mirror_bars;
+    own_lo_ = own_lo;
+    own_end_ = own_end;
     const Bars& bars = net_.bars;
     zero_lo_ = own_lo;
     zero_end_ = own_end;
@@ -91,6 +97,8 @@ class LatticeBarForces final : public ForceModel {
   const int& threads_;
   std::size_t slab_lo_ = 0, slab_end_ = std::numeric_limits<std::size_t>::max();
   std::size_t zero_lo_ = 0, zero_end_ = std::numeric_limits<std::size_t>::max();  // nodes
+  std::size_t own_lo_ = 0, own_end_ = std::numeric_limits<std::size_t>::max();    // nodes
+  const std::vector<std::uint32_t>* mirror_bars_ = nullptr;  // nullptr: every mirror bar
   std::vector<double> slab_buffer_;
   std::vector<int> slab_counts_, slab_displs_;  // per rank, in doubles (share_slab_energies)
   SlabEnergies slabs_;
@@ -477,19 +485,27 @@ void LatticeBarForces::bar_forces(const Law& law) {
     }
     // Mirror bars (few: one per module face on a symmetry plane), after both colours, serially
     // and in stored order.  Length = distance of the node to its plane; the force acts along the
-    // plane normal (see network.hpp).
+    // plane normal (see network.hpp).  A distributed run computes this rank's list of them, in
+    // the same order, and adds the forces of its own nodes only (decomposition.hpp).
 #pragma omp single
     {
       const std::size_t first = net_.first_mirror_bar(), last = bars.size();
       const double* comps[3] = {x, y, z};
       double* forces[3] = {fx, fy, fz};
+      const std::size_t own_lo = own_lo_, own_end = own_end_;
       Sums sums;
-      for (std::size_t b = first; b < last; ++b) {
+      const auto mirror_bar = [&](std::size_t b) {
         const std::uint32_t a = na[b];
         const int axis = net_.mirror_axis[b - first];
         const double offset = comps[axis][a] - net_.mirror_plane[b - first];
         const double force = bar_update(b, columns(b), std::abs(offset), sums);
-        forces[axis][a] -= offset >= 0.0 ? force : -force;  // tension pulls toward the plane
+        // Tension pulls toward the plane.
+        if (a >= own_lo && a < own_end) forces[axis][a] -= offset >= 0.0 ? force : -force;
+      };
+      if (mirror_bars_ == nullptr) {
+        for (std::size_t b = first; b < last; ++b) mirror_bar(b);
+      } else {
+        for (std::uint32_t b : *mirror_bars_) mirror_bar(b);
       }
       close_group(slabs, sums);
     }
@@ -592,7 +608,8 @@ void Simulation::distribute(Communicator& comm) {
   rank_ = comm.rank();
   const std::size_t r = static_cast<std::size_t>(rank_);
   static_cast<LatticeBarForces*>(lattice_)->compute_slabs(
-      part_->slab_lo[r], part_->slab_end[r], part_->node_begin[r], part_->node_begin[r + 1]);
+      part_->slab_lo[r], part_->slab_end[r], part_->node_begin[r], part_->node_begin[r + 1],
+      part_->mirror_bars[r]);
   node_block_begin_.clear();  // reassigned to this rank's blocks at the next step
   halo_to_.clear();
   halo_from_.clear();
@@ -698,7 +715,6 @@ void Simulation::gather_state() {
     displs[q] = total;
     total += counts[q];
   }
-  const Bars& bars = net_.bars;
   double* node_cols[6] = {state_.x.data(),  state_.y.data(),  state_.z.data(),
                           state_.vx.data(), state_.vy.data(), state_.vz.data()};
   double* bar_cols[5] = {state_.max_strain.data(), state_.break_time.data(),
@@ -716,9 +732,10 @@ void Simulation::gather_state() {
       }
     }
     for (std::uint32_t s : part_->owned_slabs[q]) {
+      const auto [b0, b1] = Decomposition::group_bars(net_, s);
       for (std::size_t c = 0; c < bar_columns; ++c) {
         double* col = bar_cols[c];
-        for (std::size_t b = bars.slab_begin[s]; b < bars.slab_begin[s + 1]; ++b, ++p) {
+        for (std::size_t b = b0; b < b1; ++b, ++p) {
           if (pack) {
             *p = col[b];
           } else {

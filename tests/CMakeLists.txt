@@ -57,6 +57,12 @@ if(LDEM_WITH_MPI)
                    ${MPIEXEC_EXECUTABLE} ${CMAKE_BINARY_DIR}/mpi_restart_ranks)
   set_tests_properties(mpi/restart_ranks PROPERTIES LABELS mpi TIMEOUT 120
                        ENVIRONMENT OMP_WAIT_POLICY=passive)
+  # Symmetry planes (mirror bars) under MPI: a half plate with two mirror planes at np 1, 2, 3.
+  add_test(NAME mpi/mirror_ranks
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mirror_ranks.sh $<TARGET_FILE:ldem>
+                   ${MPIEXEC_EXECUTABLE} ${CMAKE_BINARY_DIR}/mpi_mirror_ranks)
+  set_tests_properties(mpi/mirror_ranks PROPERTIES LABELS mpi TIMEOUT 120
+                       ENVIRONMENT OMP_WAIT_POLICY=passive)
 endif()
 
 file(GLOB LDEM_SHELL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/post/*.sh)
