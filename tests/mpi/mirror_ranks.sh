@@ -22,10 +22,17 @@ compare() {  # label, reference folder, folder
 run_case() {  # label, np (0: plain)
   local label="$1" np="$2"
   local args=(run "$case_file" --threads 1 --quiet --no-plots --out "$dir/$label")
+  local rc=0
   if ((np == 0)); then
-    "$ldem" "${args[@]}" >/dev/null
+    "$ldem" "${args[@]}" >/dev/null 2>"$dir/$label.err" || rc=$?
   else
-    "$mpiexec" -np "$np" --oversubscribe "$ldem" "${args[@]}" >/dev/null 2>"$dir/$label.err"
+    "$mpiexec" -np "$np" --oversubscribe "$ldem" "${args[@]}" >/dev/null 2>"$dir/$label.err" ||
+      rc=$?
+  fi
+  if ((rc != 0)); then
+    echo "FAIL: $label: ldem exited with $rc:" >&2
+    cat "$dir/$label.err" >&2
+    exit 1
   fi
 }
 check_fracture() {  # folder: the run must break bars beyond the notch's, or the test covers none
