@@ -19,7 +19,7 @@ compare() {  # label, reference folder, folder
     fi
   done
 }
-run_case() {  # label, np (0: plain)
+run_case() {  # label, np (0: plain, without mpirun)
   local label="$1" np="$2"
   local args=(run "$case_file" --threads 1 --quiet --no-plots --out "$dir/$label")
   local rc=0
@@ -44,12 +44,17 @@ check_fracture() {  # folder: the run must break bars beyond the notch's, or the
   fi
 }
 
-run_case plain 0
-check_fracture "$dir/plain"
+# The four runs at once: mpirun's start (about 1 s) is mostly waiting.
+pids=()
+run_case plain 0 &
+pids+=($!)
 for np in 1 2 3; do
-  run_case "np$np" "$np"
-  compare "-np $np" "$dir/plain" "$dir/np$np"
+  run_case "np$np" "$np" &
+  pids+=($!)
 done
+for pid in "${pids[@]}"; do wait "$pid" || exit 1; done
+check_fracture "$dir/plain"
+for np in 1 2 3; do compare "-np $np" "$dir/plain" "$dir/np$np"; done
 # Every dataset of results.h5, bit for bit (one Python for the three: its start costs 0.2 s).
 /usr/bin/python3 - "$dir" <<'PY' || status=1
 import sys

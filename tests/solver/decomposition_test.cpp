@@ -4,6 +4,8 @@
 // halo, and every slab's partials must come from exactly one rank.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+
 #include "../../lattice/cubic_lattice.hpp"
 #include "../../solver/decomposition.hpp"
 #include "../../solver/simulation.hpp"
@@ -91,4 +93,52 @@ TEST_CASE("decomposition: more ranks than node blocks are refused", "[solver][de
   CHECK_THROWS_WITH(
       Decomposition::plan(model.network, Simulation::kNodeBlock, static_cast<int>(blocks) + 1, {}),
       Catch::Contains("at most " + std::to_string(blocks) + " rank(s)"));
+}
+
+TEST_CASE("decomposition: mirror bars, each owned node's and all of them on the group's owner",
+          "[solver][decomposition]") {
+  // Mirror planes across the slab axis (x_min) and along it (y_min, z_max): mirror nodes on one
+  // rank and on every rank.
+  LatticeSpec spec = test::box(64, 8, 6);
+  spec.symmetry = {{0, 0}, {1, 0}, {2, 1}};
+  const LatticeModel model = build_cubic_lattice(spec, test::pmma());
+  const Network& net = model.network;
+  const std::size_t first = net.first_mirror_bar(), bars = net.bars.size();
+  REQUIRE(bars > first);
+  for (int ranks = 1; ranks <= 4; ++ranks) {
+    CAPTURE(ranks);
+    const Decomposition d = Decomposition::plan(net, Simulation::kNodeBlock, ranks, {});
+    const std::size_t owner = static_cast<std::size_t>(d.mirror_owner);
+    // The mirror group is one rank's, which computes every mirror bar in stored order.
+    for (std::size_t q = 0; q < d.owned_slabs.size(); ++q) {
+      const auto& owned = d.owned_slabs[q];
+      const bool has_group = std::find(owned.begin(), owned.end(), d.slabs) != owned.end();
+      CHECK(has_group == (q == owner));
+    }
+    REQUIRE(d.mirror_bars[owner].size() == bars - first);
+    for (std::size_t k = 0; k < bars - first; ++k) CHECK(d.mirror_bars[owner][k] == first + k);
+    std::size_t owned_mirror = 0;
+    for (int r = 0; r < ranks; ++r) {
+      const std::size_t q = static_cast<std::size_t>(r);
+      const auto& mine = d.mirror_bars[q];
+      CHECK(std::is_sorted(mine.begin(), mine.end()));
+      std::vector<char> halo(net.nodes.size(), 0);
+      for (const auto& link : d.receive[q]) {
+        for (std::uint32_t i : link.nodes) halo[i] = 1;
+      }
+      for (std::size_t b = first; b < bars; ++b) {
+        const std::uint32_t node = net.bars.node_a[b];
+        const bool listed = std::binary_search(mine.begin(), mine.end(), b);
+        const bool owned = d.owner_of_node(node) == r;
+        if (owned) {
+          CHECK(listed);  // the node's force gets its mirror bars
+          ++owned_mirror;
+        }
+        if (listed && !owned) CHECK(halo[node] == 1);  // the bar sees the current position
+        if (!owned && q != owner) CHECK_FALSE(listed);
+      }
+    }
+    CHECK(owned_mirror == bars - first);
+    if (ranks >= 2) CHECK(d.mirror_bars[owner == 0 ? 1 : 0].size() < bars - first);
+  }
 }
