@@ -63,8 +63,7 @@ PY
 
 # Refused under MPI, on every rank, before anything is written: exit code 2 naming the feature
 # (one case here: each refusal costs mpirun's 1.5 s of clean-up after MPI_Abort; the quasi-static
-# solver is refused by the same code, driver/run_distributed.cpp, mirror bars by the plan,
-# solver/decomposition.cpp).
+# solver is refused by the same code, driver/run_distributed.cpp; mirror bars: mirror_ranks.sh).
 refused() {  # expected text, then the ldem arguments
   local want="$1"
   shift
