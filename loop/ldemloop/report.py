@@ -264,6 +264,16 @@ def write(out_dir, rep, obs, initial, before, after, sel, paths=None):
         + (f", CMOD gauge {g['cmod_gauge_length']:.4g} m" if g.get("cmod_gauge_length") else "")
         + (f" ({'; '.join(g['notes'])})" if g["notes"] else "") for s, g in rep["lattice"]["specimens"].items()),
           "", f"simulations: {rep['simulations']}; wall time {rep['wall_time_s']} s", ""]
+    for s, g in rep["lattice"]["specimens"].items():
+        sized = (g.get("run_control") or {}).get("sized_from_fit")
+        if sized:   # (run._resize_ramps)
+            rc = g["run_control"]
+            L += [f"{s}: the load ramp sized from the base fit ({rc['steps']} increments to a normalised control of "
+                  f"{rc['final_cmod_normalised']:.4g}): on the ramp sized at the starting values ({sized['starting_steps']} "
+                  f"increments to {sized['starting_final_cmod_normalised']:.4g}) the base fit's model peaked at increment "
+                  f"{sized['fitted_peak_increment_on_starting_ramp']}, and that fit ("
+                  + ", ".join(f"{k} = {v:.4g}" for k, v in sized["fit_on_starting_ramp"].items())
+                  + ") was redone on the new ramp.", ""]
     choice = rep["lattice"].get("choice") or {}
     if choice.get("mode") == "auto":
         est = choice["estimated_loop_min"].get(choice["chosen"])

@@ -39,22 +39,95 @@ STEPS_TO_PEAK = 12
 MAX_STEPS = 300
 
 
+def _measured_range(spec_obs, g, builder):
+    """(the largest measured control, the smallest control at a measured peak) of a specimen's observations, in
+    the solver's control quantity (m)."""
+    need, peak_at = 0.0, math.inf
+    for o in spec_obs:
+        ratio = builder.control_per_abscissa(o.x_quantity, g)
+        need = max(need, float(np.max(o.x)) * ratio)
+        peak_at = min(peak_at, float(o.x[np.argmax(o.y)]) * ratio)
+    return need, peak_at
+
+
 def _final_control(spec_obs, g, f_over_E, f_over_E_min, builder):
     """Normalised final CMOD of a specimen's runs and the number of steps, from the measured range of its
     observations: the range is covered down to the smallest f_t/E the bounds allow (but at most
     CONTROL_MARGIN times below the start), with at least STEPS_TO_PEAK increments up to the measured peak at
     the starting f_t/E, STEPS..MAX_STEPS in all."""
     b0 = max(f_over_E_min, f_over_E / CONTROL_MARGIN) / EPS_REF
-    need, peak_at = 0.0, math.inf
-    for o in spec_obs:
-        ratio = builder.control_per_abscissa(o.x_quantity, g)
-        need = max(need, float(np.max(o.x)) * ratio)
-        peak_at = min(peak_at, float(o.x[np.argmax(o.y)]) * ratio)
+    need, peak_at = _measured_range(spec_obs, g, builder)
     # a builder may run past the measured range (a crack path grows after a record that stops at the peak)
     final = need / b0 * builder.PATH_EXTENSION
     lo, hi = builder.STEPS_RANGE or (STEPS, MAX_STEPS)
     steps = int(np.clip(math.ceil(STEPS_TO_PEAK * final * (f_over_E / EPS_REF) / max(peak_at, 1e-12)), lo, hi))
     return final, steps
+
+
+# The ramp checked at the base fit. The ramp above is sized at the dataset's starting values; a fit that moves
+# f_t/E or l_ch far from them (K&R's beam: l_ch 7x) leaves the fitted model's peak within the first increments of
+# it, its load there resolved by one or two secant steps. Fewer than this many increments up to the fitted
+# model's peak and the specimen's ramp is sized again from the fitted parameters and the base fit redone on it
+# (once). Half of STEPS_TO_PEAK: the starting ramp aims at 12 or more, and a fit that lands within a factor 2 of
+# the start keeps it (and its runs, already in the cache).
+MIN_FITTED_PEAK_INCREMENTS = STEPS_TO_PEAK // 2
+
+
+def _ramp_from_fit(final, steps, load, need_fitted, steps_range):
+    """The ramp (final control, steps) sized from the fitted model, or None when the ramp at the starting values
+    already resolves it.
+
+    final, steps: the specimen's ramp (normalised control, increments); load: the fitted base model's normalised
+    load at each of its steps (SimCurve.load); need_fitted: the measured range at the fitted f_t/E (normalised).
+    The fitted model's peak control x_p = i_p·final/steps (i_p: the increment of its largest load) gets
+    STEPS_TO_PEAK increments, at most the range's upper end; where that is too few for the whole ramp, the ramp is
+    shortened to CONTROL_MARGIN times the measured range at the fitted f_t/E (never below the range itself, never
+    longer than before). A model still rising at the ramp's end has no peak to size from: None."""
+    load = np.asarray(load, float)
+    i_p = int(np.argmax(load))
+    if i_p >= MIN_FITTED_PEAK_INCREMENTS or i_p >= len(load) - 1:
+        return None
+    lo, hi = steps_range
+    x_p = max(i_p, 1) * final / steps
+    new_final = min(final, max(CONTROL_MARGIN * need_fitted, x_p * hi / STEPS_TO_PEAK))
+    new_final = float(f"{new_final:.6g}")     # (the case text, the cache key, free of round-off)
+    new_steps = int(np.clip(math.ceil(STEPS_TO_PEAK * new_final / x_p), lo, hi))
+    return new_final, new_steps
+
+
+def _resize_ramps(problem, theta, obs, specimens, geoms, models, builder, model_at_ramp, log):
+    """Each specimen whose fitted base model peaks within its ramp's first MIN_FITTED_PEAK_INCREMENTS increments
+    gets the ramp sized from the fitted parameters (_ramp_from_fit): its model (and geometry) replaced in `models`
+    and `geoms`, which the problem reads, and the change recorded in its run_control (report.json). Returns the
+    specimens resized."""
+    mat, _ = problem.split(theta, None)
+    b_fit = (mat["tensile_strength"] / mat["young_modulus"]) / EPS_REF
+    l_ch = problem.l_ch(theta)
+    out = []
+    for spec in specimens:
+        m = models[spec]
+        c = m.normalised(l_ch, {})
+        if isinstance(c, Infeasible):
+            continue
+        need, _ = _measured_range([o for o in obs if o.specimen == spec], geoms[spec], builder)
+        new = _ramp_from_fit(m.final_control, m.steps, c.load, need / b_fit, builder.STEPS_RANGE or (STEPS, MAX_STEPS))
+        if new is None:
+            continue
+        i_p = int(np.argmax(c.load))
+        g, models[spec] = model_at_ramp(spec, new)
+        g.run_control["sized_from_fit"] = {
+            "starting_steps": m.steps, "starting_final_cmod_normalised": m.final_control,
+            "fitted_peak_increment_on_starting_ramp": i_p,
+            "fit_on_starting_ramp": {k: float(v) for k, v in theta.items()},
+            "reason": f"the base fit's model peaked at increment {i_p} of the ramp sized at the starting values "
+                      f"(fewer than {MIN_FITTED_PEAK_INCREMENTS}): ramp sized again from the fitted parameters, "
+                      f"base fit redone on it"}
+        geoms[spec] = g
+        log(f"  {spec}: the base fit ({report.fmt_theta(theta)}) peaks at increment {i_p} of {m.steps}: ramp sized "
+            f"from the fit, {new[1]} increments to {new[0]:.4g} (was {m.steps} to {m.final_control:.4g}); base fit "
+            "redone")
+        out.append(spec)
+    return out
 
 
 def _path_results(ds, problem, geoms, theta, effect, anchor):
@@ -389,14 +462,17 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
 
     meter = None      # the budget (budget.Meter), once the cost unit is known
 
-    def model_for(spec, res):
+    def model_for(spec, res, ramp=None):
+        """(geometry, SpecimenModel) of a specimen at a resolution; ramp: (final control, steps) sized from the
+        fitted parameters (_ramp_from_fit) instead of the starting values."""
         g = builder.geometry(ds.specimens[spec], ds.loading_for(spec), res)
         lo = {p.name: p.lo for p in mp.free}
         hi = {p.name: p.hi for p in mp.free}
         ft_min = lo.get("tensile_strength", start["tensile_strength"])
         e_max = hi.get("young_modulus", start["young_modulus"])
-        fc, steps = _final_control([o for o in obs if o.specimen == spec], g,
-                                   start["tensile_strength"] / start["young_modulus"], ft_min / e_max, builder)
+        fc, steps = ramp or _final_control([o for o in obs if o.specimen == spec], g,
+                                           start["tensile_strength"] / start["young_modulus"], ft_min / e_max,
+                                           builder)
         g.run_control = {"steps": steps, "final_cmod_normalised": fc, "reference_E": E_REF,
                          "reference_peak_strain": EPS_REF}
         # every run of the model charged to the budget at its modelled cost (budget.py), before it starts
@@ -448,6 +524,11 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
             initial = _evaluate(problem, start, None)
             runs_before_base = len(runner.used)   # (a probe ran on the test lattice before)
             base = problem.fit(None, starts=problem.base_starts())
+            resized = _resize_ramps(problem, base["theta"], obs, specimens, geoms, models, builder,
+                                    lambda s, r: model_for(s, resolution, r), log)
+            if resized:
+                # the base fit again on the ramps sized from its result, from that result and the usual starts
+                base = problem.fit(None, starts=[base["theta"]] + list(problem.base_starts()))
             base_eval = _evaluate(problem, base["theta"], None)
     except budget_mod.BudgetExhausted as e:
         log(f"  budget: the base fit is not finished ({e})")

@@ -176,6 +176,17 @@ set_tests_properties(loop/executor PROPERTIES TIMEOUT 120)
 add_test(NAME loop/ensemble COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_ensemble.py $<TARGET_FILE:ldem>)
 set_tests_properties(loop/ensemble PROPERTIES TIMEOUT 180)
 
+# The load ramp sized again from the base fit when the fitted model peaks within the first increments of the ramp
+# sized at the starting values (run._ramp_from_fit): the rule on constructed curves (quick, no run), and a base fit
+# of the synthetic beam started at f_t 0.6 MPa for a truth of 3.2 MPa (~70 runs, ~15 s of CPU): resized, f_t and
+# G_f within 2 %.
+add_test(NAME loop/ramp_from_fit COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_ramp_from_fit.py)
+set_tests_properties(loop/ramp_from_fit PROPERTIES LABELS quick TIMEOUT 60)
+add_test(NAME loop/ramp_from_fit_loop
+         COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_ramp_from_fit.py --loop $<TARGET_FILE:ldem>)
+set_tests_properties(loop/ramp_from_fit_loop PROPERTIES LABELS slow TIMEOUT 300)
+
 # Every test of this folder imports the package ldemloop (loop/) through the environment (tests/CMakeLists.txt).
 get_property(loop_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${loop_tests} PROPERTIES ENVIRONMENT "${LDEM_LOOP_ENV}")
+
