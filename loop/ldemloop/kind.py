@@ -79,6 +79,10 @@ class CurveKind(Kind):
     PATH_EXTENSION = 1.0
     # the range of the number of increments of a run (None: run.STEPS..run.MAX_STEPS)
     STEPS_RANGE: tuple | None = None
+    # the model is physical up to the record's first drop only (a lattice split by bearing strips: without crushing
+    # bars its halves carry a rising load after the split): a record is compared, and the runs are driven, up to
+    # observe.PAST_FIRST_DROP times the abscissa of its first drop (observe.up_to_first_drop)
+    PHYSICAL_UP_TO_FIRST_DROP = False
     # shape parameters merged into every run's material (an effect's own value overrides them)
     base_shape: dict = {}
 

@@ -63,6 +63,35 @@ def _interp_sorted(x, xs, ys):
     return np.interp(x, xs[o], ys[o])
 
 
+# A record of a kind that is physical up to its first drop only (kind.CurveKind.PHYSICAL_UP_TO_FIRST_DROP) is
+# compared up to PAST_FIRST_DROP times the abscissa of its first drop: its first point whose load lies more than
+# FIRST_DROP of the record's largest load below the largest load before it. 0.1: a splitting drop takes the load
+# down by half or more in a few points, and 10 % of the peak is ten times the noise of a load cell's record (1 % of
+# the peak in the self-tests), so noise, near zero load or before the peak, is not taken for the drop. 2: the range where crushing under the strips (the mohr_coulomb
+# candidate) shapes the curve after the split; the disc self-test with crushing planted (tests/loop/
+# test_selftest_disc.py) ends its record at twice its peak's displacement and is kept whole. Beyond it a machine's
+# record is mostly the split halves pressed by the platens.
+FIRST_DROP = 0.1
+PAST_FIRST_DROP = 2.0
+
+
+def up_to_first_drop(o: Observation):
+    """(the observation cut at PAST_FIRST_DROP × its first drop's abscissa, the abscissa of the drop) or (o, None)
+    when its load never falls by FIRST_DROP of its peak below the largest load before it."""
+    run_max = np.maximum.accumulate(o.y)
+    below = np.nonzero(o.y < run_max - FIRST_DROP * o.peak)[0]
+    if not below.size:
+        return o, None
+    x_drop = float(o.x[below[0]])
+    keep = o.x <= PAST_FIRST_DROP * x_drop
+    if keep.all():
+        return o, x_drop
+    cut = Observation(o.name, o.specimen, o.material, o.x_quantity, o.y_quantity, o.x[keep], o.y[keep],
+                      None if o.y_lo is None else o.y_lo[keep], None if o.y_hi is None else o.y_hi[keep],
+                      o.calibration[keep], o.held_out[keep], o.reference_kind)
+    return cut, x_drop
+
+
 def observations(ds, builder) -> list:
     """The observation sets of a dataset's curves (tables and paths are not compared by this builder)."""
     out = []
@@ -117,4 +146,20 @@ def observations(ds, builder) -> list:
                                        c.y_reference[o], None, None, cal_m[o], held_m[o]))
     if not out:
         raise UnsupportedError("the dataset has no curve the loop can compare with (tables and paths only)")
+    if getattr(builder, "PHYSICAL_UP_TO_FIRST_DROP", False):
+        cut = []
+        for o in out:
+            c, x_drop = up_to_first_drop(o)
+            if len(c.x) < len(o.x):
+                ds.warnings.append(
+                    f"data.{o.name}: compared up to {PAST_FIRST_DROP:g} x its first drop ({o.x_quantity} "
+                    f"{x_drop:.4g}, the first point {FIRST_DROP:g} x the peak below the largest load before it): "
+                    f"{len(o.x) - len(c.x)} of {len(o.x)} points past it are not compared and the runs stop "
+                    f"there (the {builder.kind} model has no crushing: after the split its halves carry a rising "
+                    "load)")
+            if (o.calibration.any() or o.held_out.any()) and not (c.calibration.any() or c.held_out.any()):
+                raise UnsupportedError(f"data.{o.name}: no point of the split's parts lies before "
+                                       f"{PAST_FIRST_DROP:g} x the record's first drop ({o.x_quantity} {x_drop:.4g})")
+            cut.append(c)
+        out = cut
     return out

@@ -186,6 +186,11 @@ add_test(NAME loop/ramp_from_fit_loop
          COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_ramp_from_fit.py --loop $<TARGET_FILE:ldem>)
 set_tests_properties(loop/ramp_from_fit_loop PROPERTIES LABELS slow TIMEOUT 300)
 
+# Records of the disc and the splitting cube compared, and their runs driven, up to twice their first drop, not over
+# the machine's whole stroke (observe.up_to_first_drop; constructed records, no run, < 1 s).
+add_test(NAME loop/first_drop COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_first_drop.py)
+set_tests_properties(loop/first_drop PROPERTIES LABELS quick TIMEOUT 60)
+
 # Every test of this folder imports the package ldemloop (loop/) through the environment (tests/CMakeLists.txt).
 get_property(loop_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${loop_tests} PROPERTIES ENVIRONMENT "${LDEM_LOOP_ENV}")

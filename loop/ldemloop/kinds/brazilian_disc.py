@@ -34,6 +34,7 @@ class BrazilianDisc(CurveKind):
     specimen_keys = frozenset({"diameter", "thickness"})
     abscissae = ("platen_displacement", "displacement", "stroke")
     control_quantity = "platen_displacement"
+    PHYSICAL_UP_TO_FIRST_DROP = True     # (kind.CurveKind; observe.up_to_first_drop)
     ARC_POINTS = 16
 
     # The synthetic self-test's specimen (ldemloop/synthetic.py, tests/loop/test_kinds.py): specimen keys (SI),

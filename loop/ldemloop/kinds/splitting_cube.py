@@ -37,6 +37,7 @@ class SplittingCube(CurveKind):
     specimen_keys = frozenset({"side", "thickness"})
     abscissae = ("platen_displacement", "displacement", "stroke")
     control_quantity = "platen_displacement"
+    PHYSICAL_UP_TO_FIRST_DROP = True     # (kind.CurveKind; observe.up_to_first_drop)
 
     # The synthetic self-test's specimen (ldemloop/synthetic.py, tests/loop/test_kinds.py); keys as in
     # kinds/brazilian_disc.py, whose record it shares: up to the first drop (after the splitting drop the two
