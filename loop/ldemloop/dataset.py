@@ -1215,8 +1215,11 @@ def load_dataset(path: str) -> Dataset:
             raise t.error(f"data.{dname}", "must be a table [data.NAME]", value=draw)
         data[dname] = _parse_data(t, path, kind, dname, draw, specimens, materials, warnings)
     need = KINDS[kind].needs
-    if not any(d.type == need for d in data.values()):
-        raise t.error("data", f"a {kind} dataset needs at least one {need} (type = \"{need}\")")
+    path_only = need == "curve" and getattr(KINDS[kind], "reads_paths", False) and any(
+        d.type == "path" for d in data.values())      # a path-only record (FORMAT.md §3.2)
+    if not any(d.type == need for d in data.values()) and not path_only:
+        also = " or, a path-only record, a path (type = \"path\")" if getattr(KINDS[kind], "reads_paths", False) else ""
+        raise t.error("data", f"a {kind} dataset needs at least one {need} (type = \"{need}\"){also}")
     groups: dict[str, list[Data]] = {}
     for d in data.values():
         if d.group:

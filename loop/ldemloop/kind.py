@@ -44,6 +44,9 @@ class Kind:
     table_columns: tuple = ()
     specimen_keys: frozenset = frozenset()
     example: dict | None = None
+    # the builder reads the simulated crack path (broken bars): a dataset of crack paths without any load curve is
+    # then a path-only record, fitted on the path metric alone (path_only.py; FORMAT.md §3.2)
+    reads_paths: bool = False
 
     def parse_specimen(self, t, raw: dict, p: str) -> dict:
         """The kind's keys of `[specimens.NAME]` (prefix `p`) in SI units, checked; `t` is the loader's typed

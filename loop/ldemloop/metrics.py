@@ -325,3 +325,35 @@ def crack_polyline(crack_points, start, link, smooth=5):
         sm[-1] = q[-1]
         q = sm
     return np.vstack([s0, q])
+
+
+def compare_path(ds, name, path, c, g) -> dict:
+    """The comparison of one measured path with the simulated curve c's crack (c.path) on geometry g: the main
+    simulated crack from the notch tip nearest the path's start (metrics.crack_polyline), its deviation (mm) and
+    initial kink angle (deg from the notch direction)."""
+    spec = path.specimen or next(iter(ds.specimens))
+    if c is None or c.path is None or g is None:
+        return {"path": name, "specimen": spec, "predicted": False,
+                "reason": "the builder of this kind does not read crack paths"}
+    meas = np.column_stack([path.x, path.y])
+    notches = ds.specimens[spec].get("notches") or []
+    if notches:
+        # the notch end nearest the measured path's start is the tip; the direction runs from the other end
+        ends = [(np.array(n["to"]), np.array(n["from"])) for n in notches] + \
+               [(np.array(n["from"]), np.array(n["to"])) for n in notches]
+        tip, back = min(ends, key=lambda e: float(np.hypot(*(e[0] - meas[0]))))
+        direction = (tip - back) / np.linalg.norm(tip - back)
+    else:
+        tip, direction = meas[0], None
+    sim = crack_polyline(c.path, tip, link=g.spacing)
+    dev = path_deviation(meas * 1e3, sim * 1e3)
+    length = max(2 * g.spacing, 0.1 * arc_length(meas)[-1])
+    res = {"path": name, "specimen": spec, "predicted": True, "deviation_mm": dev,
+           "measured_length_mm": float(arc_length(meas)[-1] * 1e3),
+           "simulated_length_mm": float(arc_length(sim)[-1] * 1e3),
+           "kink_chord_mm": float(length * 1e3), "broken_bars": int(len(c.path)),
+           "_sim": sim, "_points": c.path, "_measured": meas}
+    if direction is not None:
+        res["kink_angle_measured_deg"] = initial_direction_angle(meas, direction, length)
+        res["kink_angle_simulated_deg"] = initial_direction_angle(sim, direction, length)
+    return res

@@ -142,34 +142,7 @@ def _path_results(ds, problem, geoms, theta, effect, anchor):
     out = []
     for name, path in ds.paths.items():
         spec = path.specimen or next(iter(ds.specimens))
-        c = problem.last_curves.get(spec)
-        g = geoms.get(spec)
-        if c is None or c.path is None or g is None:
-            out.append({"path": name, "specimen": spec, "predicted": False,
-                        "reason": "the builder of this kind does not read crack paths"})
-            continue
-        meas = np.column_stack([path.x, path.y])
-        notches = ds.specimens[spec].get("notches") or []
-        if notches:
-            # the notch end nearest the measured path's start is the tip; the direction runs from the other end
-            ends = [(np.array(n["to"]), np.array(n["from"])) for n in notches] + \
-                   [(np.array(n["from"]), np.array(n["to"])) for n in notches]
-            tip, back = min(ends, key=lambda e: float(np.hypot(*(e[0] - meas[0]))))
-            direction = (tip - back) / np.linalg.norm(tip - back)
-        else:
-            tip, direction = meas[0], None
-        sim = metrics.crack_polyline(c.path, tip, link=g.spacing)
-        dev = metrics.path_deviation(meas * 1e3, sim * 1e3)
-        length = max(2 * g.spacing, 0.1 * metrics.arc_length(meas)[-1])
-        res = {"path": name, "specimen": spec, "predicted": True, "deviation_mm": dev,
-               "measured_length_mm": float(metrics.arc_length(meas)[-1] * 1e3),
-               "simulated_length_mm": float(metrics.arc_length(sim)[-1] * 1e3),
-               "kink_chord_mm": float(length * 1e3), "broken_bars": int(len(c.path)),
-               "_sim": sim, "_points": c.path, "_measured": meas}
-        if direction is not None:
-            res["kink_angle_measured_deg"] = metrics.initial_direction_angle(meas, direction, length)
-            res["kink_angle_simulated_deg"] = metrics.initial_direction_angle(sim, direction, length)
-        out.append(res)
+        out.append(metrics.compare_path(ds, name, path, problem.last_curves.get(spec), geoms.get(spec)))
     return out
 
 
@@ -442,6 +415,9 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
         return builder.run_loop(ds, ldem, out_dir, jobs=jobs, resolution=resolution, cache_dir=cache_dir, log=log,
                                 only_effects=only_effects,
                                 budget_min=budget_mod.DEFAULT_BUDGET_MIN if budget_min is None else budget_min)
+    if not ds.curves and ds.paths:       # a path-only record: the path metric alone (path_only.py)
+        from . import path_only
+        return path_only.run(ds, builder, ldem, out_dir, jobs, resolution, cache_dir, log)
     obs = observations(ds, builder)
     mats = sorted({o.material for o in obs}, key=str)
     if None in mats:

@@ -191,6 +191,11 @@ set_tests_properties(loop/ramp_from_fit_loop PROPERTIES LABELS slow TIMEOUT 300)
 add_test(NAME loop/first_drop COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_first_drop.py)
 set_tests_properties(loop/first_drop PROPERTIES LABELS quick TIMEOUT 60)
 
+# A path-only record (crack paths, no load curve; path_only.py): a synthetic eccentric-notch beam's crack accepted by
+# the loader and fitted on the path metric alone; a centred notch and a kind without paths refused (a few small runs).
+add_test(NAME loop/path_only COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_path_only.py $<TARGET_FILE:ldem>)
+set_tests_properties(loop/path_only PROPERTIES LABELS slow TIMEOUT 120)
+
 # Every test of this folder imports the package ldemloop (loop/) through the environment (tests/CMakeLists.txt).
 get_property(loop_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${loop_tests} PROPERTIES ENVIRONMENT "${LDEM_LOOP_ENV}")

@@ -103,6 +103,7 @@ class FourPointShear(CurveKind):
     - Ligament = depth − notch_depth.
     """
     kind = "four_point_shear"
+    reads_paths = True
     x_quantities = frozenset({"cmsd", "cmod", "displacement", "stroke", "crack_opening", "time"})
     y_quantities = frozenset({"load"})
     specimen_keys = frozenset({"length", "depth", "thickness", "notch_depth", "notch_position", "supports",

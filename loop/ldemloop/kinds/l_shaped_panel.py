@@ -33,6 +33,7 @@ class LShapedPanel(CurveKind):
     - `loading.contact` is refused: this builder knows only the arrangement above.
     """
     kind = "l_shaped_panel"
+    reads_paths = True
     x_quantities = frozenset({"displacement", "cmod", "crack_opening", "stroke", "time"})
     y_quantities = frozenset({"load"})
     specimen_keys = frozenset({"size", "cutout_size", "thickness", "load_offset"})

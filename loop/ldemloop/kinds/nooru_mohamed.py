@@ -79,6 +79,7 @@ class NooruMohamed(CurveKind):
     - Ligament = width − 2·notch_depth.
     """
     kind = "nooru_mohamed"
+    reads_paths = True
     x_quantities = frozenset({"displacement", "platen_displacement", "stroke", "crack_opening", "time"})
     y_quantities = frozenset({"load"})
     specimen_keys = frozenset({"width", "height", "thickness", "notch_depth", "notch_width", "shear_ratio",

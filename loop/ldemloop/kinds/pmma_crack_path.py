@@ -106,6 +106,7 @@ class PlateCrackPath(CurveKind):
       grown through the plate when the measured curve stops at the peak.
     """
     kind = "pmma_crack_path"
+    reads_paths = True
     x_quantities = frozenset({"displacement", "stroke", "cmod", "time"})
     y_quantities = frozenset({"load"})
     needs = "path"

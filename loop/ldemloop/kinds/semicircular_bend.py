@@ -78,6 +78,7 @@ class SemicircularBend(CurveKind):
     - Ligament = the distance from the notch tip to the load point (`ligament`).
     """
     kind = "semicircular_bend"
+    reads_paths = True
     x_quantities = frozenset({"cmod", "displacement", "deflection", "stroke", "crack_opening", "time"})
     y_quantities = frozenset({"load"})
     specimen_keys = frozenset({"radius", "thickness", "span", "notch_depth", "notch_offset", "notch_angle"})

@@ -73,6 +73,7 @@ class ThreePointBending(CurveKind):
       the supports (a yoke on the beam, free of the local crushing at the load and support nodes).
     """
     kind = "three_point_bending"
+    reads_paths = True       # (with an eccentric or inclined notch: read_path)
     x_quantities = frozenset({"deflection", "cmod", "crack_opening", "ctod", "stroke", "time"})
     y_quantities = frozenset({"load"})
     specimen_keys = frozenset({"span", "depth", "thickness", "length", "notch_depth", "notch_width", "notch_offset",
