@@ -56,26 +56,6 @@ for pid in "${pids[@]}"; do wait "$pid" || exit 1; done
 check_fracture "$dir/plain"
 for np in 1 2 3; do compare "-np $np" "$dir/plain" "$dir/np$np"; done
 # Every dataset of results.h5, bit for bit (one Python for the three: its start costs 0.2 s).
-/usr/bin/python3 - "$dir" <<'PY' || status=1
-import sys
-import h5py
-
-root = sys.argv[1]
-def datasets(f):
-    names = []
-    f.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
-    return names
-with h5py.File(f"{root}/plain/results.h5", "r") as ref:
-    names = datasets(ref)
-    for np_ in (1, 2, 3):
-        with h5py.File(f"{root}/np{np_}/results.h5", "r") as got:
-            if datasets(got) != names:
-                sys.exit(f"FAIL: -np {np_}: results.h5 holds other datasets")
-            for n in names:
-                a, b = ref[n][()], got[n][()]
-                if a.dtype != b.dtype or a.shape != b.shape or a.tobytes() != b.tobytes():
-                    sys.exit(f"FAIL: -np {np_}: results.h5 /{n} differs")
-print(f"results.h5: {len(names)} datasets bit-identical at np 1, 2, 3")
-PY
+/usr/bin/python3 "$(dirname "$0")/same_datasets.py" "$dir/plain" "$dir/np1" "$dir/np2" "$dir/np3" || status=1
 ((status == 0)) && echo "mirror planes: same bits at np 1, 2, 3"
 exit $status

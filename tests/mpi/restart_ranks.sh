@@ -111,21 +111,9 @@ if step("np2") < 142:
                 sys.exit(f"FAIL: the np 3 checkpoint at step 142: /state/{n} differs from the plain run's")
 else:
     print(f"note: np 2 stopped after step 142: the interval checkpoint under MPI not compared")
-def datasets(f):
-    names = []
-    f.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
-    return names
-with h5py.File(f"{root}/plain/results.h5", "r") as ref:
-    names = datasets(ref)
-    for d in ("np2_to_np3", "np2_to_plain", "plain_to_np2"):
-        with h5py.File(f"{root}/{d}/results.h5", "r") as got:
-            if datasets(got) != names:
-                sys.exit(f"FAIL: {d}: results.h5 holds other datasets")
-            for n in names:
-                a, b = ref[n][()], got[n][()]
-                if a.dtype != b.dtype or a.shape != b.shape or a.tobytes() != b.tobytes():
-                    sys.exit(f"FAIL: {d}: results.h5 /{n} differs")
-print(f"np 2 stopped by SIGTERM to rank 1 at step {step('np2')}; after the restarts np 2 -> 3, "
-      f"np 2 -> plain, plain (step 142) -> np 2: {len(names)} results.h5 datasets bit-identical")
+print(f"np 2 stopped by SIGTERM to rank 1 at step {step('np2')}; restarted np 2 -> 3, np 2 -> plain, "
+      "plain (step 142) -> np 2")
 PY
+/usr/bin/python3 "$(dirname "$0")/same_datasets.py" "$dir/plain" "$dir/np2_to_np3" "$dir/np2_to_plain" \
+  "$dir/plain_to_np2" || status=1
 exit $status

@@ -38,28 +38,7 @@ for f in energy.csv reactions.csv; do
   fi
 done
 # Every dataset of results.h5, bit for bit.
-/usr/bin/python3 - "$dir" <<'PY' || status=1
-import sys
-import h5py
-import numpy as np
-
-root = sys.argv[1]
-def datasets(f):
-    names = []
-    f.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
-    return names
-with h5py.File(f"{root}/plain/results.h5", "r") as ref:
-    names = datasets(ref)
-    for np_ in (1, 2, 3):
-        with h5py.File(f"{root}/np{np_}/results.h5", "r") as got:
-            if datasets(got) != names:
-                sys.exit(f"FAIL: -np {np_}: results.h5 holds other datasets")
-            for n in names:
-                a, b = ref[n][()], got[n][()]
-                if a.dtype != b.dtype or a.shape != b.shape or a.tobytes() != b.tobytes():
-                    sys.exit(f"FAIL: -np {np_}: results.h5 /{n} differs")
-print(f"results.h5: {len(names)} datasets bit-identical at np 1, 2, 3")
-PY
+/usr/bin/python3 "$(dirname "$0")/same_datasets.py" "$dir/plain" "$dir/np1" "$dir/np2" "$dir/np3" || status=1
 
 # Refused under MPI, on every rank, before anything is written: exit code 2 naming the feature
 # (one case here: each refusal costs mpirun's 1.5 s of clean-up after MPI_Abort; the quasi-static
