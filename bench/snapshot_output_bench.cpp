@@ -2,6 +2,7 @@
 // parallel HDF5 write, on arrays of a ~1e7-bar lattice.  See bench/README.md.
 //
 //   mpirun -np N snapshot_output_bench [--nodes N] [--bars B] [--repeat R] [--dir D] [--sync]
+//                                      [--serial-fill-never]
 //
 // The data are synthetic columns of the sizes and types a snapshot of results.h5 holds
 // (io/results_writer.cpp): per snapshot one row of /snapshots/time (f64), /snapshots/step (i64),
@@ -16,7 +17,8 @@
 //     rank packs its 6 node columns (x y z vx vy vz) and 4 bar columns (max_strain, break_time,
 //     bar_force, bar_length: what gather_state gathers) into one buffer, MPI_Gatherv to rank 0,
 //     which unpacks them into whole columns, forms the damage and the interleaved node rows and
-//     appends the rows with the default (sec2) driver.
+//     appends the rows with the default (sec2) driver.  On one rank there is no gather (as in
+//     the product, where `mpirun -np 1` runs as a single process).
 // (b) "parallel": every rank forms its own damage and node rows and all write one file together:
 //     H5Pset_fapl_mpio, a hyperslab per rank, H5FD_MPIO_COLLECTIVE transfers (time and step from
 //     rank 0, the others selecting nothing).  Fill time is "never": parallel HDF5 allocates chunks
@@ -32,6 +34,13 @@
 // H5Fflush differs between the drivers: with MPI-IO it syncs the file (MPI_File_sync: fsync), with
 // sec2 it only hands HDF5's buffers to the kernel.  --sync makes (a) fsync as well after its
 // flush, so both then wait for the disk.
+//
+// --serial-fill-never gives (a)'s datasets fill time "never" too (the product's have the default,
+// "if set").  With the default and a chunk larger than the chunk cache (1 MiB; a snapshot row is
+// one chunk of 11-79 MB), HDF5 1.10 brings each new chunk through the cache to write the fill
+// value first (H5D__chunk_cacheable): a chunk-sized buffer filled, the data copied in, then
+// written.  With "never" it writes the rows straight from the caller's buffer, as the MPI-IO
+// driver always does.
 //
 // Built only when MPI and a parallel HDF5 are found (bench/CMakeLists.txt).  It links that HDF5
 // alone (no ldem library: they link the serial one), so (a) runs the same library with its
@@ -72,6 +81,7 @@ struct Options {
   int repeat = 3;
   std::filesystem::path dir = "/tmp/h5bench";
   bool sync = false;
+  bool serial_fill_never = false;
 };
 
 Options parse(int argc, char** argv) {
@@ -89,9 +99,11 @@ Options parse(int argc, char** argv) {
       o.dir = argv[++i];
     } else if (a == "--sync") {
       o.sync = true;
+    } else if (a == "--serial-fill-never") {
+      o.serial_fill_never = true;
     } else {
       fail("unknown or incomplete option '" + a +
-           "' (--nodes N --bars B --repeat R --dir D --sync)");
+           "' (--nodes N --bars B --repeat R --dir D --sync --serial-fill-never)");
     }
   }
   if (o.nodes == 0 || o.bars == 0 || o.repeat < 1) fail("--nodes, --bars, --repeat must be > 0");
@@ -189,19 +201,20 @@ struct SnapshotFile {
     return d;
   }
 
-  SnapshotFile(const std::filesystem::path& path, bool parallel, std::uint64_t n, std::uint64_t b)
+  SnapshotFile(const std::filesystem::path& path, bool parallel, bool fill_never, std::uint64_t n,
+               std::uint64_t b)
       : nodes(n), bars(b) {
     const hid_t fapl = check_id(H5Pcreate(H5P_FILE_ACCESS), "fapl");
     check(H5Pset_file_locking(fapl, false, true), "H5Pset_file_locking");
     if (parallel) check(H5Pset_fapl_mpio(fapl, MPI_COMM_WORLD, MPI_INFO_NULL), "H5Pset_fapl_mpio");
     file = check_id(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), "H5Fcreate");
     H5Pclose(fapl);
-    time = extendible("/snapshots/time", H5T_IEEE_F64LE, {}, 64, parallel);
-    step = extendible("/snapshots/step", H5T_STD_I64LE, {}, 64, parallel);
-    displacement = extendible("/snapshots/displacement", H5T_IEEE_F64LE, {n, 3}, 1, parallel);
-    velocity = extendible("/snapshots/velocity", H5T_IEEE_F64LE, {n, 3}, 1, parallel);
-    damage = extendible("/snapshots/damage", H5T_IEEE_F64LE, {b}, 1, parallel);
-    max_strain = extendible("/snapshots/max_strain", H5T_IEEE_F64LE, {b}, 1, parallel);
+    time = extendible("/snapshots/time", H5T_IEEE_F64LE, {}, 64, fill_never);
+    step = extendible("/snapshots/step", H5T_STD_I64LE, {}, 64, fill_never);
+    displacement = extendible("/snapshots/displacement", H5T_IEEE_F64LE, {n, 3}, 1, fill_never);
+    velocity = extendible("/snapshots/velocity", H5T_IEEE_F64LE, {n, 3}, 1, fill_never);
+    damage = extendible("/snapshots/damage", H5T_IEEE_F64LE, {b}, 1, fill_never);
+    max_strain = extendible("/snapshots/max_strain", H5T_IEEE_F64LE, {b}, 1, fill_never);
   }
   ~SnapshotFile() {
     for (hid_t d : {time, step, displacement, velocity, damage, max_strain}) H5Dclose(d);
@@ -290,6 +303,7 @@ Timing snapshot_gather(SnapshotFile* f, const std::vector<Part>& parts, int rank
   }
   MPI_Barrier(MPI_COMM_WORLD);
   const double t0 = now();
+  // One rank: no gather, as Simulation::gather_state does nothing for a single process.
   std::vector<int> counts(ranks), displs(ranks);
   int total = 0;
   for (std::size_t q = 0; q < ranks; ++q) {
@@ -300,13 +314,16 @@ Timing snapshot_gather(SnapshotFile* f, const std::vector<Part>& parts, int rank
     displs[q] = total;
     total += counts[q];
   }
-  std::vector<double> packed(static_cast<std::size_t>(counts[static_cast<std::size_t>(rank)]));
-  double* p = packed.data();
-  for (const auto& col : mine.node_cols) p = std::copy(col.begin(), col.end(), p);
-  for (const auto& col : mine.bar_cols) p = std::copy(col.begin(), col.end(), p);
-  std::vector<double> all(rank == 0 ? static_cast<std::size_t>(total) : 0);
-  MPI_Gatherv(packed.data(), counts[static_cast<std::size_t>(rank)], MPI_DOUBLE, all.data(),
-              counts.data(), displs.data(), MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  std::vector<double> all;
+  if (ranks > 1) {
+    std::vector<double> packed(static_cast<std::size_t>(counts[static_cast<std::size_t>(rank)]));
+    double* p = packed.data();
+    for (const auto& col : mine.node_cols) p = std::copy(col.begin(), col.end(), p);
+    for (const auto& col : mine.bar_cols) p = std::copy(col.begin(), col.end(), p);
+    all.resize(rank == 0 ? static_cast<std::size_t>(total) : 0);
+    MPI_Gatherv(packed.data(), counts[static_cast<std::size_t>(rank)], MPI_DOUBLE, all.data(),
+                counts.data(), displs.data(), MPI_DOUBLE, 0, MPI_COMM_WORLD);
+  }
   if (rank == 0) {
     const std::uint64_t n = parts.back().node_end, b = parts.back().bar_end;
     auto& node_cols = whole.node_cols;
@@ -499,14 +516,17 @@ int main(int argc, char** argv) {
   }
   {
     std::unique_ptr<SnapshotFile> fa;
-    if (rank == 0) fa = std::make_unique<SnapshotFile>(file_a, false, o.nodes, o.bars);
-    SnapshotFile fb(file_b, true, o.nodes, o.bars);
-    // The methods take turns, snapshot by snapshot, so both see the same machine load.
+    if (rank == 0)
+      fa = std::make_unique<SnapshotFile>(file_a, false, o.serial_fill_never, o.nodes, o.bars);
+    SnapshotFile fb(file_b, true, true, o.nodes, o.bars);
+    // The methods take turns, snapshot by snapshot, so both see the same machine load, and the
+    // one going first alternates: (a) first at even snapshots, (b) first at odd ones.
     for (int k = 0; k < o.repeat; ++k) {
-      mine.fill(static_cast<std::uint64_t>(k));
-      ta.push_back(snapshot_gather(fa.get(), parts, rank, mine, whole,
-                                   static_cast<std::uint64_t>(k), o.sync));
-      tb.push_back(snapshot_parallel(fb, rank, mine, static_cast<std::uint64_t>(k)));
+      const auto kk = static_cast<std::uint64_t>(k);
+      mine.fill(kk);
+      if (k % 2 == 1) tb.push_back(snapshot_parallel(fb, rank, mine, kk));
+      ta.push_back(snapshot_gather(fa.get(), parts, rank, mine, whole, kk, o.sync));
+      if (k % 2 == 0) tb.push_back(snapshot_parallel(fb, rank, mine, kk));
     }
   }
   MPI_Barrier(MPI_COMM_WORLD);
@@ -529,8 +549,10 @@ int main(int argc, char** argv) {
                  med(&Timing::gather), med(&Timing::prepare), med(&Timing::write),
                  med(&Timing::flush), total, static_cast<double>(bytes_written) / 1e6 / total);
       std::string all;
-      for (const Timing& x : *t) all += fmt::format(" {:.3f}", x.total);
-      fmt::print("  {:<9} totals:{}\n", "", all);
+      for (const Timing& x : *t) {
+        all += fmt::format(" {:.3f}/{:.3f}", x.write, x.total);
+      }
+      fmt::print("  {:<9} write/total per snapshot:{}\n", "", all);
     }
   }
   MPI_Finalize();
