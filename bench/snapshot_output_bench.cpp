@@ -27,9 +27,9 @@
 // Both runs write R snapshots into their own file in DIR; then rank 0 reads both files back and
 // checks that every dataset is identical bit for bit between them and equal to the generated
 // values, and the files are deleted.  Printed per method: the median over the R snapshots of the
-// gather (pack + MPI_Gatherv + unpack; 0 for (b)), the preparation (damage, interleave), the write
-// (H5Dset_extent + H5Dwrite), the flush, and the total from a barrier before to a barrier after,
-// with bytes written and MB/s = bytes written / total.
+// gather (pack + MPI_Gatherv + unpack; 0 for (b)) and of its MPI_Gatherv alone, the preparation
+// (damage, interleave), the write (H5Dset_extent + H5Dwrite), the flush, and the total from a
+// barrier before to a barrier after, with bytes written and MB/s = bytes written / total.
 //
 // H5Fflush differs between the drivers: with MPI-IO it syncs the file (MPI_File_sync: fsync), with
 // sec2 it only hands HDF5's buffers to the kernel.  --sync makes (a) fsync as well after its
@@ -262,7 +262,7 @@ double now() {
 }
 
 struct Timing {
-  double gather = 0, prepare = 0, write = 0, flush = 0, total = 0;
+  double gather = 0, mpi = 0, prepare = 0, write = 0, flush = 0, total = 0;
 };
 
 // Interleaved node rows (x y z per node) of columns c0..c0+2, and the damage of max_strain.
@@ -321,8 +321,10 @@ Timing snapshot_gather(SnapshotFile* f, const std::vector<Part>& parts, int rank
     for (const auto& col : mine.node_cols) p = std::copy(col.begin(), col.end(), p);
     for (const auto& col : mine.bar_cols) p = std::copy(col.begin(), col.end(), p);
     all.resize(rank == 0 ? static_cast<std::size_t>(total) : 0);
+    const double before = now();
     MPI_Gatherv(packed.data(), counts[static_cast<std::size_t>(rank)], MPI_DOUBLE, all.data(),
                 counts.data(), displs.data(), MPI_DOUBLE, 0, MPI_COMM_WORLD);
+    t.mpi = now() - before;
   }
   if (rank == 0) {
     const std::uint64_t n = parts.back().node_end, b = parts.back().bar_end;
@@ -536,8 +538,8 @@ int main(int argc, char** argv) {
     fmt::print(
         "  check: both files identical and equal to the generated data ({:.1f} MB compared)\n",
         static_cast<double>(compared) / 1e6);
-    fmt::print("  {:<9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8}   (median of {}, seconds)\n", "method",
-               "gather", "prepare", "write", "flush", "total", "MB/s", o.repeat);
+    fmt::print("  {:<9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8}   (median of {}, seconds)\n",
+               "method", "gather", "(MPI)", "prepare", "write", "flush", "total", "MB/s", o.repeat);
     for (auto [name, t] : {std::pair{"gather", &ta}, std::pair{"parallel", &tb}}) {
       auto med = [&](double Timing::*m) {
         std::vector<double> v;
@@ -545,9 +547,10 @@ int main(int argc, char** argv) {
         return median(v);
       };
       const double total = med(&Timing::total);
-      fmt::print("  {:<9} {:9.3f} {:9.3f} {:9.3f} {:9.3f} {:9.3f} {:8.0f}\n", name,
-                 med(&Timing::gather), med(&Timing::prepare), med(&Timing::write),
-                 med(&Timing::flush), total, static_cast<double>(bytes_written) / 1e6 / total);
+      fmt::print("  {:<9} {:9.3f} {:9.3f} {:9.3f} {:9.3f} {:9.3f} {:9.3f} {:8.0f}\n", name,
+                 med(&Timing::gather), med(&Timing::mpi), med(&Timing::prepare),
+                 med(&Timing::write), med(&Timing::flush), total,
+                 static_cast<double>(bytes_written) / 1e6 / total);
       std::string all;
       for (const Timing& x : *t) {
         all += fmt::format(" {:.3f}/{:.3f}", x.write, x.total);
