@@ -37,7 +37,7 @@
 //
 // --serial-fill-never gives (a)'s datasets fill time "never" too (the product's have the default,
 // "if set").  With the default and a chunk larger than the chunk cache (1 MiB; a snapshot row is
-// one chunk of 11-79 MB), HDF5 1.10 brings each new chunk through the cache to write the fill
+// one chunk of 34-79 MB), HDF5 1.10 brings each new chunk through the cache to write the fill
 // value first (H5D__chunk_cacheable): a chunk-sized buffer filled, the data copied in, then
 // written.  With "never" it writes the rows straight from the caller's buffer, as the MPI-IO
 // driver always does.
