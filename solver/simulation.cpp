@@ -753,13 +753,13 @@ void Simulation::gather_state() {
     }
   };
   const std::size_t me = static_cast<std::size_t>(rank_);
-  std::vector<double> mine(static_cast<std::size_t>(counts[me]));
-  walk(me, mine.data(), true);
-  std::vector<double> all(rank_ == 0 ? static_cast<std::size_t>(total) : 0);
-  comm_->gatherv_to_root(mine.data(), counts[me], all.data(), counts, displs);
+  gather_mine_.resize(static_cast<std::size_t>(counts[me]));  // (the same size at every snapshot)
+  walk(me, gather_mine_.data(), true);
+  gather_all_.resize(rank_ == 0 ? static_cast<std::size_t>(total) : 0);
+  comm_->gatherv_to_root(gather_mine_.data(), counts[me], gather_all_.data(), counts, displs);
   if (rank_ != 0) return;
   for (std::size_t q = 1; q < ranks; ++q) {
-    walk(q, all.data() + displs[q], false);
+    walk(q, gather_all_.data() + displs[q], false);
   }
 }
 

@@ -171,6 +171,10 @@ class Simulation {
   std::vector<int> halo_to_, halo_from_;
   std::vector<std::vector<double>> halo_send_, halo_receive_;
   std::vector<double> gauge_buffer_, block_buffer_;
+  // gather_state's buffers (this rank's part; rank 0: every rank's), kept between snapshots:
+  // fresh ones of a few hundred MB cost more in page faults than the transfer itself
+  // (bench/README.md, snapshot_output_bench).
+  std::vector<double> gather_mine_, gather_all_;
   std::vector<int> gauge_counts_, gauge_displs_, block_counts_, block_displs_;
   std::vector<double> boundary_force_now_;
   EnergyLedger ledger_;
