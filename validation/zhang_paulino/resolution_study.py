@@ -34,16 +34,20 @@ damping, 14 µs) at the spacings Lc = 0.1 mm (30 × 30 modules), 0.05 mm (60 × 
 
 --quick: 2 members at 0.05 and 0.035 mm, rule fixed_peak_strain (a smoke test, under a CPU-minute);
 default: 4 members per spacing and rule; --full: 8 members at 0.1, 0.05 and 0.035 mm (at 0.025 mm 4, 8 for strong_jitter; strong_jitter also at
-1/60 mm ≈ 0.0167 mm, 180 × 180 modules, Δt = 1e-8/3 s, 6 members), about 20 CPU-minutes for all the rules
-(a member takes 1.2 CPU-seconds at 0.05 mm, and the cost grows as the cube of the modules across, with the
-time step: about 3.5, 10 and 33 CPU-seconds at 0.035, 0.025 and 0.0167 mm; on a loaded 2-core machine the
---full study took about 40 minutes of wall time at --jobs 1, two rules at once).
+1/60 mm ≈ 0.0167 mm, 180 × 180 modules, Δt = 1e-8/3 s, 6 members, and at 1/80 and 1/100 mm, 240 × 240 and
+300 × 300 modules, Δt = 2.5e-9 and 2e-9 s, 8 members each), about 50 CPU-minutes for all the rules (a member
+takes 1.2 CPU-seconds at 0.05 mm, and the cost grows as the cube of the modules across, with the time step:
+about 3.5, 10, 33, 56 and 110 CPU-seconds at 0.035, 0.025, 1/60, 1/80 and 1/100 mm).
 Each ensemble goes to OUT/<rule>/Lc<mm>/ and is reused when its ensemble.json holds the same settings (delete
-the folder to rerun); the members' results.h5 and checkpoint.h5 are deleted unless --keep (0.18 GB per fine
-member). Prints the table (Lc, rule, members branched, median first-branch crack length and angle with the
+the folder to rerun); the members write the first and last snapshot only (the study reads none) and their
+results.h5 and checkpoint.h5 are deleted, unless --keep (the case's 28 snapshots, 0.7 GB per member at 1/80 mm).
+Prints the table (Lc, rule, members branched, median first-branch crack length and angle with the
 5–95 % interval, fracture energy / (G_f·A) with A the broken bars' fracture area and per projected crack area,
-tip speed before branching / c_R, initiation time) and the trend of each rule with Lc, with the Lc → 0
-extrapolation where every spacing has a majority of its members branched; writes the report (--report; with
+tip speed before branching / c_R, initiation time) and the trend of each rule with Lc; where every spacing has
+a majority of its members branched, the Lc → 0 extrapolation of the median branch length and angle by straight
+lines over all the spacings and over the finest three, with bootstrap 5–95 % intervals (resampling each
+spacing's members), and the finest spacing against Zhang–Paulino (within 15 % of 1.05 mm, the references inside
+the members' 5–95 %, the change from the next coarser spacing); writes the report (--report; with
 --full validation/zhang_paulino/resolution_study.md, the committed one, else OUT/resolution_study.md) and its
 picture (resolution_study.png beside it). OUT: --out, default out/zhang_paulino_resolution[_quick|_full].
 Exit status: 0 when every member ran (exit 0 or 5), 2 for an unknown rule, else the first failing ensemble's.
@@ -53,6 +57,7 @@ import json
 import math
 import os
 import sys
+import tomllib
 
 import numpy as np
 
@@ -104,16 +109,24 @@ RULES = ("fixed_peak_strain", "flaw_size_per_module", "strength_field", "strong_
          "half_time_step", "ramped_load")
 # the checks of the time step and of the loading run at the two coarser spacings only
 # strength_field at 0.1 mm: its weakest bars would snap back (k_r < 1, ldem refuses the case)
-RULE_SPACINGS = {"half_time_step": (60, 86), "ramped_load": (60, 86), "strong_jitter": (60, 86, 120, 180),
+RULE_SPACINGS = {"half_time_step": (60, 86), "ramped_load": (60, 86), "strong_jitter": (60, 86, 120, 180, 240, 300),
                  "medium_jitter": (86, 120),
                  "strength_field": (60, 86, 120)}
 LOAD_RAMP = 0.5e-6  # [s]: of the order of the wave transit of the half height (0.8 µs), far above Lc/c0
+# --full only: the spacings finer than 0.025 mm (Lc = 1/60, 1/80, 1/100 mm) and their members; the CPU of a member
+# grows as the cube of the modules across (nodes ∝ modules², steps ∝ modules)
+FINE_MEMBERS = {180: 6, 240: 8, 300: 8}
+# The study reads no snapshot (crack_tip.csv, broken_bars.csv, energy.csv and summary.json do not depend on the
+# snapshot interval): without --keep the members write only the first and last, for results.h5 grows as the
+# nodes (0.7 GB per member at 240 × 240 modules with the case's 28 snapshots, all kept until the ensemble ends).
+with open(CASE, "rb") as _f:
+    END_TIME = tomllib.load(_f)["solver"]["end_time"]  # [s]
 
 
 def run_one(ldem, rule, modules, n, out, jobs, keep):
     lc, sets = spacing_sets(modules)
     rsets, perturb, cv, corr = rule_sets(rule, lc)
-    sets = sets + rsets
+    sets = sets + rsets + ([] if keep else [f"output.snapshot_interval={END_TIME!r}"])
     folder = os.path.join(out, rule, f"Lc{lc * 1e3:.4f}")
     rep_path = os.path.join(folder, "ensemble.json")
     if os.path.exists(rep_path):
@@ -198,7 +211,8 @@ def row_of(rule, modules, rep, folder):
             "speed_before_branch": stat("mean_crack_speed_before_branch", 1.0 / cr),
             "mean_speed": stat("mean_crack_speed", 1.0 / cr),
             "initiation_us": stat("initiation_time", 1e6), "fragments": stat("fragments"),
-            "branch_lengths_mm": [v * 1e3 for v in o["first_branch_crack_length"]["values"] if v is not None]}
+            "branch_lengths_mm": [v * 1e3 for v in o["first_branch_crack_length"]["values"] if v is not None],
+            "branch_angles_deg": [v for v in o["branch_angle"]["values"] if v is not None]}
 
 
 def fmt3(t, spec=".3g"):
@@ -207,35 +221,131 @@ def fmt3(t, spec=".3g"):
     return f"{format(t[0], spec)} [{format(t[1], spec)}, {format(t[2], spec)}]"
 
 
+BOOTSTRAP_RESAMPLES = 10000
+BOOTSTRAP_SEED = 20050101  # fixed: the report is the same on every run of the same ensembles
+LENGTH_TOLERANCE = 0.15  # the study's target: the finest spacing's median within 15 % of Zhang–Paulino's 1.05 mm
+
+
+def fits_branching(rows):
+    """The spacings where a majority of the members branched (a median branch length and angle that say
+    something about the rule, not about its one or two members that branched)."""
+    return [r for r in rows if r["length_mm"] and r["branched"] * 2 > r["members"]]
+
+
+def _resampled_medians(values, rng):
+    """Medians of BOOTSTRAP_RESAMPLES resamples (with replacement) of one spacing's members."""
+    v = np.asarray(values, float)
+    return np.median(v[rng.integers(0, len(v), (BOOTSTRAP_RESAMPLES, len(v)))], axis=1)
+
+
+def line_fit(rows, key):
+    """Straight line median(Lc) = y0 + a·Lc through the spacings' medians of the members' `key` (least squares),
+    and the 5–95 % of y0 and a over bootstrap resamples of each spacing's members (the sampling error of the
+    medians; the straight line itself is the model, first order in Lc, and carries no error bar)."""
+    rng = np.random.default_rng(BOOTSTRAP_SEED)
+    x = np.array([r["Lc_mm"] for r in rows])
+    a, y0 = np.polyfit(x, [np.median(r[key]) for r in rows], 1)
+    ab, y0b = np.polyfit(x, np.array([_resampled_medians(r[key], rng) for r in rows]), 1)
+    return {"y0": y0, "y0_interval": tuple(np.percentile(y0b, (5, 95))),
+            "slope": a, "slope_interval": tuple(np.percentile(ab, (5, 95)))}
+
+
+def extrapolations(rows):
+    """Lc → 0 of the median branch length and angle, over all the spacings and over the finest three (when
+    there are more), where every spacing has a majority of its members branched; [] otherwise."""
+    fit = fits_branching(rows)
+    if len(fit) < len(rows) or len(fit) < 3:
+        return []
+    fit = sorted(fit, key=lambda r: -r["Lc_mm"])
+    subsets = [(f"all {len(fit)}", fit)] + ([("the finest three", fit[-3:])] if len(fit) > 3 else [])
+    return [{"over": name, "Lc_mm": [r["Lc_mm"] for r in sub], "length": line_fit(sub, "branch_lengths_mm"),
+             "angle": line_fit(sub, "branch_angles_deg")} for name, sub in subsets]
+
+
+def finest_against_reference(rows):
+    """The finest spacing with a majority branched against Zhang–Paulino, and its change from the next coarser
+    one with the bootstrap 5–95 % of that change; None when fewer than two spacings branch."""
+    fit = sorted(fits_branching(rows), key=lambda r: r["Lc_mm"])
+    if len(fit) < 2:
+        return None
+    fine, next_ = fit[0], fit[1]
+    rng = np.random.default_rng(BOOTSTRAP_SEED)
+    ref_l = REF["first_branch_crack_length_mm"]["zhang_paulino"]
+    ref_a = REF["branch_angle_deg"]["zhang_paulino"]
+    out = {"Lc_mm": fine["Lc_mm"], "next_Lc_mm": next_["Lc_mm"]}
+    for key, members, ref in (("length_mm", "branch_lengths_mm", ref_l), ("angle_deg", "branch_angles_deg", ref_a)):
+        med, p05, p95 = fine[key]
+        change = _resampled_medians(fine[members], rng) - _resampled_medians(next_[members], rng)
+        out[key] = {"median": med, "interval": (p05, p95), "reference": ref, "deviation": med / ref - 1.0,
+                    "reference_inside": bool(p05 <= ref <= p95),
+                    "change": float(np.median(fine[members]) - np.median(next_[members])),
+                    "change_interval": tuple(np.percentile(change, (5, 95)))}
+    return out
+
+
 def trend(rows):
-    """The median first-branch length against Lc: a straight-line fit L = L0 + a·Lc where every spacing has a
-    majority of its members branched, else why not."""
-    pts = [(r["Lc_mm"], r["length_mm"][0]) for r in rows if r["length_mm"] and r["branched"] * 2 > r["members"]]
-    if len(pts) < len(rows):
-        lost = [f"{r['Lc_mm']:.4f} mm ({r['branched']} of {r['members']})" for r in rows
-                if not (r["length_mm"] and r["branched"] * 2 > r["members"])]
-        return None, "no extrapolation: at most half the members branch at " + ", ".join(lost)
-    if len(pts) < 3:
-        return None, "every spacing branches, but a straight-line fit needs at least 3 spacings"
-    x, y = np.array(pts).T
-    a, l0 = np.polyfit(x, y, 1)
-    return l0, (f"L(Lc) ≈ {l0:.3g} mm {'+' if a >= 0 else '−'} {abs(a):.3g}·Lc, Lc in mm (least squares over {len(x)} spacings): "
-                f"Lc → 0 gives {l0:.3g} mm (Zhang–Paulino {REF['first_branch_crack_length_mm']['zhang_paulino']} mm)")
+    """One line on a rule's trend with Lc: its spacings' branched fractions and medians, the Lc → 0 extrapolation
+    where every spacing has a majority branched, and the finest spacing against Zhang–Paulino."""
+    head = ("branched " + ", ".join(f"{r['branched']}/{r['members']}" for r in rows) + ", median first-branch length "
+            + ", ".join("—" if not r["length_mm"] else f"{r['length_mm'][0]:.3g}" for r in rows) + " mm, angle "
+            + ", ".join("—" if not r["angle_deg"] else f"{r['angle_deg'][0]:.3g}" for r in rows) + "° at Lc = "
+            + ", ".join(f"{r['Lc_mm']:.4f}" for r in rows) + " mm")
+    lost = [f"{r['Lc_mm']:.4f} mm ({r['branched']} of {r['members']})" for r in rows if r not in fits_branching(rows)]
+    if lost:
+        return f"{head}; no extrapolation: at most half the members branch at " + ", ".join(lost)
+    ex = extrapolations(rows)
+    if not ex:
+        return f"{head}; every spacing branches, but a straight-line fit needs at least 3 spacings"
+    parts = [f"Lc → 0 (straight line over {e['over']} spacings): length {e['length']['y0']:.3g} mm "
+             f"[{e['length']['y0_interval'][0]:.3g}, {e['length']['y0_interval'][1]:.3g}], angle {e['angle']['y0']:.3g}° "
+             f"[{e['angle']['y0_interval'][0]:.3g}, {e['angle']['y0_interval'][1]:.3g}]" for e in ex]
+    f = finest_against_reference(rows)
+    L, A = f["length_mm"], f["angle_deg"]
+    parts.append(
+        f"finest Lc = {f['Lc_mm']:.4f} mm: length {L['median']:.3g} mm, {L['deviation'] * 100:+.0f} % from Zhang–Paulino's "
+        f"{L['reference']:g} mm ({'within' if abs(L['deviation']) <= LENGTH_TOLERANCE else 'outside'} "
+        f"{LENGTH_TOLERANCE * 100:.0f} %), which lies {'inside' if L['reference_inside'] else 'outside'} the members' 5–95 % "
+        f"[{L['interval'][0]:.3g}, {L['interval'][1]:.3g}]; angle {A['median']:.3g}°, Zhang–Paulino's "
+        f"{A['reference']:g}° {'inside' if A['reference_inside'] else 'outside'} [{A['interval'][0]:.3g}, "
+        f"{A['interval'][1]:.3g}]; change from Lc = {f['next_Lc_mm']:.4f} mm: length {L['change']:+.3g} mm "
+        f"[{L['change_interval'][0]:+.3g}, {L['change_interval'][1]:+.3g}], angle {A['change']:+.3g}° "
+        f"[{A['change_interval'][0]:+.3g}, {A['change_interval'][1]:+.3g}]")
+    return f"{head}; " + "; ".join(parts)
+
+
+def extrapolation_table(table):
+    """The Lc → 0 fits of every rule that branches at every spacing, as a markdown table (empty if none)."""
+    lines = []
+    for rule, rows in table.items():
+        for e in extrapolations(rows):
+            L, A = e["length"], e["angle"]
+            lines.append(f"| {rule} | {e['over']}: {', '.join(f'{x:.4f}' for x in e['Lc_mm'])} | "
+                         f"{fmt3((L['y0'],) + L['y0_interval'])} | {fmt3((L['slope'],) + L['slope_interval'])} | "
+                         f"{fmt3((A['y0'],) + A['y0_interval'])} | {fmt3((A['slope'],) + A['slope_interval'])} |")
+    if not lines:
+        return []
+    return ["| rule | spacings fitted, Lc [mm] | branch length at Lc → 0 [mm] | its slope [mm per mm of Lc] | "
+            "branch angle at Lc → 0 [deg] | its slope [deg per mm of Lc] |", "|---|---|---|---|---|---|"] + lines
 
 
 def picture(path, table, out):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig = plt.figure(figsize=(18, 8.4))
-    ax = [fig.add_subplot(2, 4, i + 1) for i in range(4)]
+    fig = plt.figure(figsize=(22.5, 8.4))
+    ax = [fig.add_subplot(2, 5, i + 1) for i in range(5)]
     for k, (rule, rows) in enumerate(table.items()):
         c = f"C{k}"
         lc = np.array([r["Lc_mm"] for r in rows])
         ax[0].plot(lc, [r["branched"] / r["members"] for r in rows], "o-", color=c, label=rule)
         for r in rows:
             ax[1].plot([r["Lc_mm"]] * len(r["branch_lengths_mm"]), r["branch_lengths_mm"], ".", color=c, alpha=0.5)
-        for j, key in ((1, "length_mm"), (2, "early_speed"), (3, "early_energy")):
+        for e in extrapolations(rows):  # the Lc → 0 straight lines, over all spacings and over the finest three
+            for j, key in ((1, "length"), (2, "angle")):
+                xs = np.array([0.0, max(e["Lc_mm"])])
+                ax[j].plot(xs, e[key]["y0"] + e[key]["slope"] * xs, ls="--" if e["over"].startswith("all") else ":",
+                           color=c, lw=0.9)
+        for j, key in ((1, "length_mm"), (2, "angle_deg"), (3, "early_speed"), (4, "early_energy")):
             m = [(r["Lc_mm"], r[key]) for r in rows if r[key]]
             if m:
                 ax[j].errorbar([p[0] for p in m], [p[1][0] for p in m],
@@ -243,8 +353,10 @@ def picture(path, table, out):
                                fmt="s-", color=c, capsize=3, label=rule)
     ax[1].axhline(REF["first_branch_crack_length_mm"]["zhang_paulino"], color="k", ls="--", lw=0.8,
                   label="Zhang–Paulino")
+    ax[2].axhline(REF["branch_angle_deg"]["zhang_paulino"], color="k", ls="--", lw=0.8, label="Zhang–Paulino")
     for a, t in zip(ax, ("fraction of members branched within 14 µs",
-                         "first-branch crack length [mm] (median, 5–95 %, members)",
+                         "first-branch crack length [mm] (median, 5–95 %, members; lines: Lc → 0 fits)",
+                         "branch angle [deg] (median, 5–95 %; lines: Lc → 0 fits)",
                          "tip speed over the first 0.3 mm / c_R", "fracture energy over the first 0.3 mm / (G_f·Lc·0.3 mm)")):
         a.set_xlabel("Lc [mm]")
         a.set_title(t, fontsize=9)
@@ -253,17 +365,18 @@ def picture(path, table, out):
     ax[0].set_ylim(-0.05, 1.05)
     ax[0].legend(fontsize=7)
     ax[1].legend(fontsize=7)
+    ax[2].legend(fontsize=7)
     # the broken bars of member 0, coloured by break time: the paper's spacing and the finest under the first rule,
-    # and the finest under strong_jitter (or the first rule's other spacings)
+    # and the two finest under strong_jitter (or the first rule's other spacings)
     first = next(iter(table))
     rows = table[first]
     paper = [r for r in rows if abs(r["Lc_mm"] - PAPER_LC * 1e3) < 1e-9]
     shown = [(first, r) for r in (paper[:1] + [rows[-1]])]
     if "strong_jitter" in table and first != "strong_jitter":
-        shown.append(("strong_jitter", table["strong_jitter"][-1]))
+        shown += [("strong_jitter", r) for r in table["strong_jitter"][-2:]]
     shown += [(first, r) for r in rows if all(r is not x[1] for x in shown)]
-    for j, (rule, r) in enumerate(shown[:3]):
-        a = fig.add_subplot(2, 4, 5 + j)
+    for j, (rule, r) in enumerate(shown[:4]):
+        a = fig.add_subplot(2, 5, 6 + j)
         modules = int(round(WIDTH / (r["Lc_mm"] * 1e-3)))
         f = os.path.join(folder_of(out, rule, modules), "member_000", "broken_bars.csv")
         try:
@@ -277,7 +390,7 @@ def picture(path, table, out):
         a.set_title(f"{rule}, Lc = {r['Lc_mm']:.4f} mm, member 0: broken bars", fontsize=8)
         a.set_xlabel("x [mm]")
         fig.colorbar(sc, ax=a, shrink=0.6, label="break time [µs]")
-    a = fig.add_subplot(2, 4, 8)
+    a = fig.add_subplot(2, 5, 10)
     for k, (rule, rows) in enumerate(table.items()):
         m = [(r["Lc_mm"], r["early_excursion_mm"]) for r in rows if r["early_excursion_mm"]]
         if m:
@@ -304,7 +417,8 @@ def main():
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--report", default=None,
                     help="default: with --full validation/zhang_paulino/resolution_study.md, else OUT/resolution_study.md")
-    ap.add_argument("--keep", action="store_true", help="keep the members' results.h5 and checkpoint.h5")
+    ap.add_argument("--keep", action="store_true",
+                    help="the case's snapshots in the members' results.h5, kept with checkpoint.h5")
     a = ap.parse_args()
     ldem = os.path.abspath(a.ldem)
     # each mode its own folder: an ensemble's folder is reused only with the same number of members
@@ -322,9 +436,9 @@ def main():
             if a.quick and m in (30, 120):
                 continue
             # --full: 8 members, but 4 at 0.025 mm except for strong_jitter, the rule that branches there
-            if m == 180:  # Lc = 1/60 mm, 27× the CPU of the paper's spacing: --full only, 6 members
+            if m in FINE_MEMBERS:  # Lc ≤ 1/60 mm, ≥ 27× the CPU of the paper's spacing: --full only
                 if a.full:
-                    plan.append((rule, m, 6))
+                    plan.append((rule, m, FINE_MEMBERS[m]))
                 continue
             plan.append((rule, m, 2 if a.quick else (8 if a.full and (m != 120 or rule == "strong_jitter") else 4)))
     table, status = {}, 0
@@ -348,9 +462,12 @@ def main():
                          f"{fmt3(r['speed_before_branch'])} | {fmt3(r['mean_speed'])} | "
                          f"{fmt3(r['early_speed'])} | {fmt3(r['early_energy'])} | {fmt3(r['early_excursion_mm'])} | "
                          f"{fmt3(r['initiation_us'])} | {fmt3(r['fragments'], '.0f')} |")
-    trends = [f"- {rule}: branched " + ", ".join(f"{r['branched']}/{r['members']}" for r in rows) + " at Lc = "
-              + ", ".join(f"{r['Lc_mm']:.4f}" for r in rows) + f" mm; {trend(rows)[1]}" for rule, rows in table.items()]
-    text = "\n".join(lines + [""] + trends)
+    trends = [f"- {rule}: {trend(rows)}" for rule, rows in table.items()]
+    ex = extrapolation_table(table)
+    if ex:
+        ex = ["", "Lc → 0: straight lines through the spacings' medians (least squares), [5 %, 95 %] over "
+              f"{BOOTSTRAP_RESAMPLES} bootstrap resamples of each spacing's branched members.", ""] + ex
+    text = "\n".join(lines + ex + [""] + trends)
     print("\n" + text)
     png = os.path.splitext(a.report)[0] + ".png"
     picture(png, table, a.out)
