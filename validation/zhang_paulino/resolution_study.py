@@ -46,10 +46,11 @@ Prints the table (Lc, rule, members branched, median first-branch crack length a
 tip speed before branching / c_R, initiation time) and the trend of each rule with Lc; where every spacing has
 a majority of its members branched, the Lc → 0 extrapolation of the median branch length and angle by straight
 lines over all the spacings and over the finest three, with bootstrap 5–95 % intervals (resampling each
-spacing's members), and the finest spacing against Zhang–Paulino (within 15 % of 1.05 mm, the references inside
-the members' 5–95 %, the change from the next coarser spacing); writes the report (--report; with
---full validation/zhang_paulino/resolution_study.md, the committed one, else OUT/resolution_study.md) and its
-picture (resolution_study.png beside it). OUT: --out, default out/zhang_paulino_resolution[_quick|_full].
+spacing's members), and the finest spacing against Zhang–Paulino (its median within 15 % of their 1.05 mm or not,
+their length and angle inside the members' 5–95 % or not, the change from the next coarser spacing); writes the
+report (--report; with --full and every rule validation/zhang_paulino/resolution_study.md, the committed one,
+else OUT/resolution_study.md) and its picture (resolution_study.png beside it). OUT: --out, default
+out/zhang_paulino_resolution[_quick|_full].
 Exit status: 0 when every member ran (exit 0 or 5), 2 for an unknown rule, else the first failing ensemble's.
 """
 import argparse
@@ -297,14 +298,17 @@ def trend(rows):
     if not ex:
         return f"{head}; every spacing branches, but a straight-line fit needs at least 3 spacings"
     parts = [f"Lc → 0 (straight line over {e['over']} spacings): length {e['length']['y0']:.3g} mm "
-             f"[{e['length']['y0_interval'][0]:.3g}, {e['length']['y0_interval'][1]:.3g}], angle {e['angle']['y0']:.3g}° "
+             f"[{e['length']['y0_interval'][0]:.3g}, {e['length']['y0_interval'][1]:.3g}], "
+             f"angle {e['angle']['y0']:.3g}° "
              f"[{e['angle']['y0_interval'][0]:.3g}, {e['angle']['y0_interval'][1]:.3g}]" for e in ex]
     f = finest_against_reference(rows)
     L, A = f["length_mm"], f["angle_deg"]
     parts.append(
-        f"finest Lc = {f['Lc_mm']:.4f} mm: length {L['median']:.3g} mm, {L['deviation'] * 100:+.0f} % from Zhang–Paulino's "
+        f"finest Lc = {f['Lc_mm']:.4f} mm: length {L['median']:.3g} mm, {L['deviation'] * 100:+.0f} % from "
+        f"Zhang–Paulino's "
         f"{L['reference']:g} mm ({'within' if abs(L['deviation']) <= LENGTH_TOLERANCE else 'outside'} "
-        f"{LENGTH_TOLERANCE * 100:.0f} %), which lies {'inside' if L['reference_inside'] else 'outside'} the members' 5–95 % "
+        f"{LENGTH_TOLERANCE * 100:.0f} %), which lies {'inside' if L['reference_inside'] else 'outside'} "
+        f"the members' 5–95 % "
         f"[{L['interval'][0]:.3g}, {L['interval'][1]:.3g}]; angle {A['median']:.3g}°, Zhang–Paulino's "
         f"{A['reference']:g}° {'inside' if A['reference_inside'] else 'outside'} [{A['interval'][0]:.3g}, "
         f"{A['interval'][1]:.3g}]; change from Lc = {f['next_Lc_mm']:.4f} mm: length {L['change']:+.3g} mm "
@@ -357,7 +361,8 @@ def picture(path, table, out):
     for a, t in zip(ax, ("fraction of members branched within 14 µs",
                          "first-branch crack length [mm] (median, 5–95 %, members; lines: Lc → 0 fits)",
                          "branch angle [deg] (median, 5–95 %; lines: Lc → 0 fits)",
-                         "tip speed over the first 0.3 mm / c_R", "fracture energy over the first 0.3 mm / (G_f·Lc·0.3 mm)")):
+                         "tip speed over the first 0.3 mm / c_R",
+                         "fracture energy over the first 0.3 mm / (G_f·Lc·0.3 mm)")):
         a.set_xlabel("Lc [mm]")
         a.set_title(t, fontsize=9)
         a.set_xlim(0, 0.105)
@@ -416,14 +421,16 @@ def main():
     ap.add_argument("--out", default=None, help="default out/zhang_paulino_resolution[_quick|_full]")
     ap.add_argument("--jobs", type=int, default=1)
     ap.add_argument("--report", default=None,
-                    help="default: with --full validation/zhang_paulino/resolution_study.md, else OUT/resolution_study.md")
+                    help="default: with --full and every rule validation/zhang_paulino/resolution_study.md, "
+                         "else OUT/resolution_study.md")
     ap.add_argument("--keep", action="store_true",
                     help="the case's snapshots in the members' results.h5, kept with checkpoint.h5")
     a = ap.parse_args()
     ldem = os.path.abspath(a.ldem)
     # each mode its own folder: an ensemble's folder is reused only with the same number of members
     a.out = a.out or "out/zhang_paulino_resolution" + ("_quick" if a.quick else "_full" if a.full else "")
-    a.report = a.report or (os.path.join(HERE, "resolution_study.md") if a.full
+    # the committed report is the one of every rule: a subset of the rules writes into OUT unless told otherwise
+    a.report = a.report or (os.path.join(HERE, "resolution_study.md") if a.full and not a.rules
                             else os.path.join(a.out, "resolution_study.md"))
     rules = a.rules.split(",") if a.rules else (["fixed_peak_strain"] if a.quick else list(RULES))
     plan = []  # (rule, modules, members)
