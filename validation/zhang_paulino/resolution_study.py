@@ -35,9 +35,9 @@ damping, 14 µs) at the spacings Lc = 0.1 mm (30 × 30 modules), 0.05 mm (60 × 
 --quick: 2 members at 0.05 and 0.035 mm, rule fixed_peak_strain (a smoke test, under a CPU-minute);
 default: 4 members per spacing and rule; --full: 8 members at 0.1, 0.05 and 0.035 mm (at 0.025 mm 4, 8 for strong_jitter; strong_jitter also at
 1/60 mm ≈ 0.0167 mm, 180 × 180 modules, Δt = 1e-8/3 s, 6 members, and at 1/80 and 1/100 mm, 240 × 240 and
-300 × 300 modules, Δt = 2.5e-9 and 2e-9 s, 8 members each), about 50 CPU-minutes for all the rules (a member
-takes 1.2 CPU-seconds at 0.05 mm, and the cost grows as the cube of the modules across, with the time step:
-about 3.5, 10, 33, 56 and 110 CPU-seconds at 0.035, 0.025, 1/60, 1/80 and 1/100 mm).
+300 × 300 modules, Δt = 2.5e-9 and 2e-9 s, 8 members each), about 30 CPU-minutes for all the rules, 23 of them
+for strong_jitter (a member takes 1.2 CPU-seconds at 0.05 mm, and the cost grows as the cube of the modules
+across, with the time step: about 3.5, 10, 33, 56 and 88 CPU-seconds at 0.035, 0.025, 1/60, 1/80 and 1/100 mm).
 Each ensemble goes to OUT/<rule>/Lc<mm>/ and is reused when its ensemble.json holds the same settings (delete
 the folder to rerun); the members write the first and last snapshot only (the study reads none) and their
 results.h5 and checkpoint.h5 are deleted, unless --keep (the case's 28 snapshots, 0.7 GB per member at 1/80 mm).
