@@ -34,10 +34,11 @@ damping, 14 µs) at the spacings Lc = 0.1 mm (30 × 30 modules), 0.05 mm (60 × 
 
 --quick: 2 members at 0.05 and 0.035 mm, rule fixed_peak_strain (a smoke test, under a CPU-minute);
 default: 4 members per spacing and rule; --full: 8 members at 0.1, 0.05 and 0.035 mm (at 0.025 mm 4, 8 for strong_jitter; strong_jitter also at
-1/60 mm ≈ 0.0167 mm, 180 × 180 modules, Δt = 1e-8/3 s, 6 members, and at 1/80 and 1/100 mm, 240 × 240 and
-300 × 300 modules, Δt = 2.5e-9 and 2e-9 s, 8 members each), about 30 CPU-minutes for all the rules, 23 of them
+1/60 mm ≈ 0.0167 mm, 180 × 180 modules, Δt = 1e-8/3 s, 6 members, and at 1/80, 1/100 and 1/120 mm, 240, 300 and
+360 modules across, Δt = 2.5, 2 and 1.67 ns, 8 members each), about 50 CPU-minutes for all the rules, 45 of them
 for strong_jitter (a member takes 1.2 CPU-seconds at 0.05 mm, and the cost grows as the cube of the modules
-across, with the time step: about 3.5, 10, 33, 56 and 88 CPU-seconds at 0.035, 0.025, 1/60, 1/80 and 1/100 mm).
+across, with the time step: about 3.5, 10, 33, 56, 88 and 165 CPU-seconds at 0.035, 0.025, 1/60, 1/80, 1/100 and
+1/120 mm).
 Each ensemble goes to OUT/<rule>/Lc<mm>/ and is reused when its ensemble.json holds the same settings (delete
 the folder to rerun); the members write the first and last snapshot only (the study reads none) and their
 results.h5 and checkpoint.h5 are deleted, unless --keep (the case's 28 snapshots, 0.7 GB per member at 1/80 mm).
@@ -110,13 +111,13 @@ RULES = ("fixed_peak_strain", "flaw_size_per_module", "strength_field", "strong_
          "half_time_step", "ramped_load")
 # the checks of the time step and of the loading run at the two coarser spacings only
 # strength_field at 0.1 mm: its weakest bars would snap back (k_r < 1, ldem refuses the case)
-RULE_SPACINGS = {"half_time_step": (60, 86), "ramped_load": (60, 86), "strong_jitter": (60, 86, 120, 180, 240, 300),
+RULE_SPACINGS = {"half_time_step": (60, 86), "ramped_load": (60, 86), "strong_jitter": (60, 86, 120, 180, 240, 300, 360),
                  "medium_jitter": (86, 120),
                  "strength_field": (60, 86, 120)}
 LOAD_RAMP = 0.5e-6  # [s]: of the order of the wave transit of the half height (0.8 µs), far above Lc/c0
-# --full only: the spacings finer than 0.025 mm (Lc = 1/60, 1/80, 1/100 mm) and their members; the CPU of a member
+# --full only: the spacings finer than 0.025 mm (Lc = 1/60 … 1/120 mm) and their members; the CPU of a member
 # grows as the cube of the modules across (nodes ∝ modules², steps ∝ modules)
-FINE_MEMBERS = {180: 6, 240: 8, 300: 8}
+FINE_MEMBERS = {180: 6, 240: 8, 300: 8, 360: 8}
 # The study reads no snapshot (crack_tip.csv, broken_bars.csv, energy.csv and summary.json do not depend on the
 # snapshot interval): without --keep the members write only the first and last, for results.h5 grows as the
 # nodes (0.7 GB per member at 240 × 240 modules with the case's 28 snapshots, all kept until the ensemble ends).
