@@ -117,7 +117,7 @@ endforeach()
 # malformed copies exit 2 naming the key (14–43 s each on the loaded 2-core machine); uniaxial_compression also
 # fits the bars' compressive ratio c with f_t known (UCS within 4 %, ~45 s).
 foreach(kind wedge_splitting brazilian_disc uniaxial_tension uniaxial_compression l_shaped_panel
-             compact_tension double_cantilever_beam semicircular_bend)
+             compact_tension double_cantilever_beam semicircular_bend splitting_cube)
   add_test(NAME loop/kind_${kind}
            COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_kinds.py $<TARGET_FILE:ldem> ${kind})
   set_tests_properties(loop/kind_${kind} PROPERTIES LABELS slow TIMEOUT 300)
