@@ -102,13 +102,11 @@ Decomposition Decomposition::plan(const Network& net, std::size_t block_size, in
     }
     d.mirror_owner = static_cast<int>(std::max_element(mirror_nodes.begin(), mirror_nodes.end()) -
                                       mirror_nodes.begin());
+    const std::size_t owner = static_cast<std::size_t>(d.mirror_owner);
     for (std::size_t b = first_mirror; b < bars.size(); ++b) {
       const std::size_t q = static_cast<std::size_t>(d.owner_of_node(bars.node_a[b]));
-      for (std::size_t r = 0; r < R; ++r) {
-        if (r == q || r == static_cast<std::size_t>(d.mirror_owner)) {
-          d.mirror_bars[r].push_back(static_cast<std::uint32_t>(b));
-        }
-      }
+      d.mirror_bars[q].push_back(static_cast<std::uint32_t>(b));
+      if (q != owner) d.mirror_bars[owner].push_back(static_cast<std::uint32_t>(b));
     }
     d.owned_slabs[static_cast<std::size_t>(d.mirror_owner)].push_back(
         static_cast<std::uint32_t>(d.slabs));
