@@ -327,6 +327,17 @@ def crack_polyline(crack_points, start, link, smooth=5):
     return np.vstack([s0, q])
 
 
+def notch_tip(notches, start) -> tuple:
+    """(tip, unit direction) of the notch a measured path starts from: the notch end nearest the path's first point
+    `start`, its direction from the notch's other end; (start, None) without notches."""
+    if not notches:
+        return np.asarray(start, float), None
+    ends = [(np.array(n["to"]), np.array(n["from"])) for n in notches] + \
+           [(np.array(n["from"]), np.array(n["to"])) for n in notches]
+    tip, back = min(ends, key=lambda e: float(np.hypot(*(e[0] - start))))
+    return tip, (tip - back) / np.linalg.norm(tip - back)
+
+
 def compare_path(ds, name, path, c, g) -> dict:
     """The comparison of one measured path with the simulated curve c's crack (c.path) on geometry g: the main
     simulated crack from the notch tip nearest the path's start (metrics.crack_polyline), its deviation (mm) and
@@ -336,15 +347,7 @@ def compare_path(ds, name, path, c, g) -> dict:
         return {"path": name, "specimen": spec, "predicted": False,
                 "reason": "the builder of this kind does not read crack paths"}
     meas = np.column_stack([path.x, path.y])
-    notches = ds.specimens[spec].get("notches") or []
-    if notches:
-        # the notch end nearest the measured path's start is the tip; the direction runs from the other end
-        ends = [(np.array(n["to"]), np.array(n["from"])) for n in notches] + \
-               [(np.array(n["from"]), np.array(n["to"])) for n in notches]
-        tip, back = min(ends, key=lambda e: float(np.hypot(*(e[0] - meas[0]))))
-        direction = (tip - back) / np.linalg.norm(tip - back)
-    else:
-        tip, direction = meas[0], None
+    tip, direction = notch_tip(ds.specimens[spec].get("notches") or [], meas[0])
     sim = crack_polyline(c.path, tip, link=g.spacing)
     dev = path_deviation(meas * 1e3, sim * 1e3)
     length = max(2 * g.spacing, 0.1 * arc_length(meas)[-1])

@@ -6,8 +6,8 @@ and the path does not scale, so on a given lattice a path depends on l_ch (and t
 identify l_ch at most, never E, f_t or G_f separately. The loop therefore scans the l_ch nodes of the cache's grid
 (simulate.LOG_LCH_STEP) within the range the material's bounds allow (at most MAX_NODES, evenly spread), runs the
 base model at each (linear softening, homogeneous; on a ramp sized from the peak expected at the node, `node_ramp`,
-and run again on a ramp twice as long while its crack is shorter than the measured path), and keeps the node whose main simulated
-crack (metrics.compare_path: the broken bars connected to the notch tip) lies closest to the calibration paths: the
+and run again on a ramp twice as long while its crack is shorter than the measured path), and keeps the node whose
+main simulated crack (metrics.compare_path: the broken bars connected to the notch tip) lies closest to the calibration paths: the
 mean over them of the rms distance of the measured points to it, in mm. Held-out paths are compared at that node.
 No candidate effect is tried (the effects are scored on curves). `report.json` → `record` = "path_only" and
 report.md say all this, with the metric at every node scanned and whether the path told the nodes apart at all
@@ -53,12 +53,9 @@ GROWTH_REDOS = 3
 
 
 def _tip(ds, spec, first):
-    """The notch end nearest the first measured path's start of specimen spec (metrics.compare_path's tip)."""
+    """The notch tip the first measured path of specimen spec starts from (metrics.notch_tip, as compare_path)."""
     path = next(p for p in ds.paths.values() if (p.specimen or first) == spec)
-    start = np.array([path.x[0], path.y[0]])
-    notches = ds.specimens[spec].get("notches") or []
-    ends = [np.array(n[k]) for n in notches for k in ("from", "to")]
-    return min(ends, key=lambda e: float(np.hypot(*(e - start)))) if ends else start
+    return metrics.notch_tip(ds.specimens[spec].get("notches") or [], np.array([path.x[0], path.y[0]]))[0]
 
 
 def lch_range(mp) -> tuple:

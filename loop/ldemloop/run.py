@@ -65,11 +65,11 @@ def _final_control(spec_obs, g, f_over_E, f_over_E_min, builder):
 
 
 # The ramp checked at the base fit. The ramp above is sized at the dataset's starting values; a fit that moves
-# f_t/E or l_ch far from them (K&R's beam: l_ch 7x) leaves the fitted model's peak within the first increments of
-# it, its load there resolved by one or two secant steps. Fewer than this many increments up to the fitted
-# model's peak and the specimen's ramp is sized again from the fitted parameters and the base fit redone on it
-# (once). Half of STEPS_TO_PEAK: the starting ramp aims at 12 or more, and a fit that lands within a factor 2 of
-# the start keeps it (and its runs, already in the cache).
+# f_t/E or l_ch far from them (a notched beam run blind: l_ch moved ~7x, the peak at the first of 150 increments)
+# leaves the fitted model's peak within the first increments of it, resolved by one or two secant steps. Fewer
+# than this many increments up to the fitted model's peak and the specimen's ramp is sized again from the fitted
+# parameters and the base fit redone on it (once). Half of STEPS_TO_PEAK: the starting ramp aims at 12 or more,
+# and a fit that lands within a factor 2 of the start keeps it (and its runs, already in the cache).
 MIN_FITTED_PEAK_INCREMENTS = STEPS_TO_PEAK // 2
 
 
