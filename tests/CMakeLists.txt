@@ -8,6 +8,13 @@ include(Catch)
 add_library(ldem_catch_main OBJECT catch_main.cpp)
 target_link_libraries(ldem_catch_main PUBLIC Catch2::Catch2)
 
+# The environment of every test that starts ldem: the two variables ldem sets for itself when they
+# are unset, by executing itself once more (app/main.cpp: passive OpenMP waits, which a 2-thread
+# test on a loaded 2-core machine needs, and malloc's huge pages). Given here, they spare each ldem
+# process that second start, about half of its start-up (16 of 35 ms measured), which the loop's
+# thousands of short runs pay many times. They change no result.
+set(LDEM_START_ENV "OMP_WAIT_POLICY=passive" "GLIBC_TUNABLES=glibc.malloc.hugetlb=1")
+
 foreach(area constitutive network lattice solver fracture io app particles)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*_test.cpp)
   if(sources)
@@ -22,12 +29,10 @@ foreach(area constitutive network lattice solver fracture io app particles)
     add_dependencies(test_${area} ldem)
     # Catch tag [slow] becomes the ctest label "slow" (left out of the sanitizer run); every other
     # TEST_CASE is labelled "quick" (the unit and conformance tier, `scripts/test.sh --quick`).
-    # OMP_WAIT_POLICY=passive: a 2-thread test on a loaded 2-core machine would otherwise spin
-    # at every barrier while the other thread waits for a core.
     catch_discover_tests(test_${area} TEST_PREFIX "${area}/" TEST_SPEC "~[slow]"
-                         PROPERTIES LABELS quick ENVIRONMENT OMP_WAIT_POLICY=passive)
+                         PROPERTIES LABELS quick ENVIRONMENT "${LDEM_START_ENV}")
     catch_discover_tests(test_${area} TEST_PREFIX "${area}/" TEST_SPEC "[slow]"
-                         PROPERTIES LABELS slow ENVIRONMENT OMP_WAIT_POLICY=passive)
+                         PROPERTIES LABELS slow ENVIRONMENT "${LDEM_START_ENV}")
   endif()
 endforeach()
 # The bar kernels' bit-identity test at the narrower lane widths too (the default run takes the
@@ -35,7 +40,7 @@ endforeach()
 foreach(lanes sse2 avx)
   add_test(NAME solver/bar_kernel_lanes_${lanes} COMMAND test_solver "[bar_kernel]")
   set_tests_properties(solver/bar_kernel_lanes_${lanes} PROPERTIES LABELS quick
-                       ENVIRONMENT "LDEM_LANES=${lanes};OMP_WAIT_POLICY=passive")
+                       ENVIRONMENT "LDEM_LANES=${lanes};${LDEM_START_ENV}")
 endforeach()
 if(TARGET test_particles)
   target_link_libraries(test_particles PRIVATE ldem_particles)
@@ -49,27 +54,27 @@ if(LDEM_WITH_MPI)
   # Not in the quick tier: that tier runs again under the sanitizers, whose leak checker reports
   # OpenMPI's own allocations.
   set_tests_properties(mpi/same_bits_ranks PROPERTIES LABELS mpi TIMEOUT 120
-                       ENVIRONMENT OMP_WAIT_POLICY=passive)
+                       ENVIRONMENT "${LDEM_START_ENV}")
   # Checkpoints under MPI: np 2 stopped by SIGTERM, continued at np 3 and on one process, and a
   # single-process checkpoint continued at np 2, all with the uninterrupted run's bits.
   add_test(NAME mpi/restart_ranks
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/restart_ranks.sh $<TARGET_FILE:ldem>
                    ${MPIEXEC_EXECUTABLE} ${CMAKE_BINARY_DIR}/mpi_restart_ranks)
   set_tests_properties(mpi/restart_ranks PROPERTIES LABELS mpi TIMEOUT 120
-                       ENVIRONMENT OMP_WAIT_POLICY=passive)
+                       ENVIRONMENT "${LDEM_START_ENV}")
   # Symmetry planes (mirror bars) under MPI: a half plate with two mirror planes at np 1, 2, 3.
   add_test(NAME mpi/mirror_ranks
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mirror_ranks.sh $<TARGET_FILE:ldem>
                    ${MPIEXEC_EXECUTABLE} ${CMAKE_BINARY_DIR}/mpi_mirror_ranks)
   set_tests_properties(mpi/mirror_ranks PROPERTIES LABELS mpi TIMEOUT 120
-                       ENVIRONMENT OMP_WAIT_POLICY=passive)
+                       ENVIRONMENT "${LDEM_START_ENV}")
 endif()
 
 file(GLOB LDEM_SHELL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/post/*.sh)
 foreach(script ${LDEM_SHELL_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME post/${name} COMMAND bash ${script})
-  set_tests_properties(post/${name} PROPERTIES LABELS quick)
+  set_tests_properties(post/${name} PROPERTIES LABELS quick ENVIRONMENT "${LDEM_START_ENV}")
 endforeach()
 
 # The teaching ladder against theory (cases/01..05): runs each case and prints the table.
@@ -82,7 +87,7 @@ set_tests_properties(validation/ladder PROPERTIES LABELS slow TIMEOUT 300)
 # The Python package of the loop (loop/ldemloop: the dataset loader, the kinds, the loop, the closed
 # forms of the ladder) for the Python tests: on their module path through the environment, as
 # scripts/setup.sh's ldemloop.pth puts it for a user.
-set(LDEM_LOOP_ENV PYTHONPATH=${PROJECT_SOURCE_DIR}/loop)
+set(LDEM_LOOP_ENV PYTHONPATH=${PROJECT_SOURCE_DIR}/loop ${LDEM_START_ENV})
 add_subdirectory(cases)
 
 # The Zhang-Paulino benchmark, short version (case 1 only): the run completes, its ledger closes,

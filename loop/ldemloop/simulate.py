@@ -182,7 +182,11 @@ class Runner:
         with open(case, "w") as f:
             f.write(text)
         res = os.path.join(d, "result")
-        env = {"OMP_NUM_THREADS": "1", "OMP_WAIT_POLICY": "passive"}   # (on top of the executing machine's)
+        # (on top of the executing machine's) one thread; and the two variables ldem would otherwise set for
+        # itself by executing itself once more (app/main.cpp), which is half of a run's start-up (16 of 35 ms,
+        # of a ~150 ms run on the test lattice); a GLIBC_TUNABLES of the user's is kept
+        env = {"OMP_NUM_THREADS": "1", "OMP_WAIT_POLICY": "passive",
+               "GLIBC_TUNABLES": os.environ.get("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1")}
         with self._slots:
             t0 = time.time()
             for attempt in range(30):

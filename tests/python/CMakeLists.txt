@@ -1,6 +1,6 @@
 # The Python module (python/) and the notebooks (notebooks/), label `python`.  Each runs
 # /usr/bin/python3 with build/python first on its path, so it tests this build's module.
-set(LDEM_PY_ENV "PYTHONPATH=${PROJECT_BINARY_DIR}/python" "OMP_WAIT_POLICY=passive")
+set(LDEM_PY_ENV "PYTHONPATH=${PROJECT_BINARY_DIR}/python" ${LDEM_START_ENV})
 
 add_test(NAME python/same_bits_as_ldem_run
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_same_bits.py
