@@ -14,6 +14,10 @@ target_link_libraries(ldem_catch_main PUBLIC Catch2::Catch2)
 # process that second start, about half of its start-up (16 of 35 ms measured), which the loop's
 # thousands of short runs pay many times. They change no result.
 set(LDEM_START_ENV "OMP_WAIT_POLICY=passive" "GLIBC_TUNABLES=glibc.malloc.hugetlb=1")
+# The Python package of the loop (loop/ldemloop: the dataset loader, the kinds, the loop, the closed
+# forms of the ladder) for the Python tests: on their module path through the environment, as
+# scripts/setup.sh's ldemloop.pth puts it for a user.
+set(LDEM_LOOP_ENV PYTHONPATH=${PROJECT_SOURCE_DIR}/loop ${LDEM_START_ENV})
 
 foreach(area constitutive network lattice solver fracture io app particles)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*_test.cpp)
@@ -74,7 +78,7 @@ file(GLOB LDEM_SHELL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/post/*.
 foreach(script ${LDEM_SHELL_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME post/${name} COMMAND bash ${script})
-  set_tests_properties(post/${name} PROPERTIES LABELS quick ENVIRONMENT "${LDEM_START_ENV}")
+  set_tests_properties(post/${name} PROPERTIES LABELS quick ENVIRONMENT "${LDEM_LOOP_ENV}")
 endforeach()
 
 # The teaching ladder against theory (cases/01..05): runs each case and prints the table.
@@ -84,10 +88,6 @@ add_test(NAME validation/ladder
 set_tests_properties(validation/ladder PROPERTIES LABELS slow TIMEOUT 300)
 
 # The ladder's fracture-mechanics rungs (cases/08-10), one ctest each.
-# The Python package of the loop (loop/ldemloop: the dataset loader, the kinds, the loop, the closed
-# forms of the ladder) for the Python tests: on their module path through the environment, as
-# scripts/setup.sh's ldemloop.pth puts it for a user.
-set(LDEM_LOOP_ENV PYTHONPATH=${PROJECT_SOURCE_DIR}/loop ${LDEM_START_ENV})
 add_subdirectory(cases)
 
 # The Zhang-Paulino benchmark, short version (case 1 only): the run completes, its ledger closes,
