@@ -31,6 +31,7 @@ Writes energy_split.md (the table) next to this script unless --report says othe
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import os
 import sys
@@ -38,11 +39,13 @@ import sys
 import h5py
 import numpy as np
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
-import resolution_study as rs  # noqa: E402  (the study's case, spacings and rule overrides)
+from ldemloop import ensemble
 
-from ldemloop import ensemble  # noqa: E402
+HERE = os.path.dirname(os.path.abspath(__file__))
+# the study's case, spacings and rule overrides, from the script beside this one
+_spec = importlib.util.spec_from_file_location("resolution_study", os.path.join(HERE, "resolution_study.py"))
+rs = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(rs)
 
 RULE = "strong_jitter"
 # Two checks of the energy recomputed here from ε_max (the split is only as good as it):
