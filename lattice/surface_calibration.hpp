@@ -23,9 +23,13 @@
 //
 // so the free-surface diagonals get ε_p·s with s = min(1, 3/(8δ)) (1/3 at ν = 0.25) and ε_r/s,
 // which keeps each bar's fracture work ½·EA·ε_p·ε_r·L = G_f·A_f, its rigidity and so every elastic
-// constant; k_r rises by 1/s², so no new bar can snap back.  Left out: the faces of a single
-// module layer (the whole body would be their surface layer) and, in cubic_lattice.cpp, every face
-// when the bars crush (ε_pc = −c·ε_p would follow the weaker ε_p).
+// constant; k_r rises by 1/s², so no new bar can snap back.  Left out: the two faces of a body one
+// module layer thick along a single axis (a plate: the whole body would be their surface layer)
+// and, in cubic_lattice.cpp, every face when the bars crush (ε_pc = −c·ε_p would follow the weaker
+// ε_p).  A body one module across along two axes (a bar 1 × 1 modules across) has no interior
+// either: every node lies on an edge line (n_d = 1, w = ¼), where the same bound holds, and no
+// other bar can hold it (its x-edge bar would need 1/s = 8δ/3 times its strength, past
+// snap-back), so its faces are calibrated.
 #include <array>
 
 #include "../constitutive/nayfeh_hefzy.hpp"
@@ -54,6 +58,16 @@ inline void scale_strength_keeping_fracture_work(RochaBilinear& law, double s) {
 template <class Kept>
 bool corner_on_free_surface(int i, int j, int k, const LatticeSpec& spec, const Kept& kept) {
   const std::array<int, 3> n = spec.modules;
+  // Axis d is a single free module layer: one module across with both faces free (a mirror, a
+  // plane-strain face or a held face on either side makes the body it stands for thicker).
+  std::array<bool, 3> single_layer{};
+  int single_layers = 0;
+  for (int d = 0; d < 3; ++d) {
+    single_layer[d] = n[d] == 1 && !(spec.plane_strain && d == 2);
+    for (const SymmetrySpec& s : spec.symmetry) single_layer[d] = single_layer[d] && s.axis != d;
+    for (const SymmetrySpec& s : spec.held_faces) single_layer[d] = single_layer[d] && s.axis != d;
+    single_layers += single_layer[d];
+  }
   for (int a = -1; a <= 0; ++a)
     for (int b = -1; b <= 0; ++b)
       for (int c = -1; c <= 0; ++c) {
@@ -65,8 +79,9 @@ bool corner_on_free_surface(int i, int j, int k, const LatticeSpec& spec, const 
           // normal hold their nodes like a mirror.  Across a single module layer every node of the
           // body lies on the two faces: weakening their diagonals would weaken the whole body, not
           // a surface layer, so those faces are left as they are (the trade-off, measured, is in
-          // docs/theory.md §2).
-          bool mirrored = (spec.plane_strain && d == 2) || n[d] == 1;
+          // docs/theory.md §2) — unless a second axis is a single layer too: then every node is on
+          // an edge line of the two, and only their diagonals' strength can hold it.
+          bool mirrored = (spec.plane_strain && d == 2) || (single_layer[d] && single_layers == 1);
           for (const SymmetrySpec& s : spec.symmetry) mirrored |= s.axis == d && s.side == side;
           for (const SymmetrySpec& s : spec.held_faces) mirrored |= s.axis == d && s.side == side;
           // Reflect the slot into the box across a mirror; leave it outside (empty) otherwise.

@@ -91,6 +91,44 @@ TEST_CASE("diagonals to free-surface corners are weaker with the same rigidity a
     // Corner modules: 3 of their 4 corner columns (2 nodes each) on x or y faces; side modules 2.
     CHECK(weakened == 4 * 6 + 4 * 4);
   }
+  SECTION("a bar one module across is all edge lines: every diagonal is weakened") {
+    // Its y and z faces are both single layers: every corner node lies on an edge line of the two,
+    // which only its diagonals' strength can hold on its side of a crack plane
+    // (surface_calibration.hpp).
+    LatticeSpec spec = test::box(3, 1, 1, lc);
+    spec.free_surface_calibration = true;
+    const LatticeModel m = build_cubic_lattice(spec, test::pmma());
+    int weakened = 0;
+    for (std::size_t b = 0; b < m.network.bars.size(); ++b) {
+      const bool diagonal = m.network.bars.kind[b] == BarKind::diagonal;
+      CHECK(m.network.bars.peak_strain[b] == Approx(diagonal ? s * eps_p : eps_p).epsilon(1e-14));
+      weakened += diagonal;
+    }
+    CHECK(weakened == 3 * 8);
+  }
+  SECTION(
+      "a single layer against a mirror plane stands for two layers: its free face is a surface") {
+    // The quadrant (mirrors y_min, z_min) of a free 2 × 2 bar, 1 × 1 modules across: the
+    // diagonals to corners on y_max or z_max are weakened, as in the whole 2 × 2 bar.
+    LatticeSpec spec = test::box(3, 1, 1, lc);
+    spec.free_surface_calibration = true;
+    spec.symmetry = {{1, 0}, {2, 0}};
+    const LatticeModel m = build_cubic_lattice(spec, test::pmma());
+    const Network& net = m.network;
+    int weakened = 0;
+    for (std::size_t b = 0; b < net.bars.size(); ++b) {
+      if (net.bars.kind[b] != BarKind::diagonal) continue;
+      const std::uint32_t c = net.bars.node_b[b];
+      const bool face = std::abs(net.nodes.y[c] - lc) < 1e-12 ||
+                        std::abs(net.nodes.z[c] - lc) < 1e-12 ||
+                        on_boundary(net.nodes.x[c], 0.0, 3 * lc);
+      CHECK(net.bars.peak_strain[b] == Approx(face ? s * eps_p : eps_p).epsilon(1e-14));
+      weakened += face;
+    }
+    // Per module, the 6 corners off the line y = z = 0; on it, the end modules' corner on x_min or
+    // x_max (a free face).
+    CHECK(weakened == 3 * 6 + 2);
+  }
   SECTION("with compressive failure the diagonals keep the bulk strength") {
     // ε_pc = −c·ε_p follows ε_p: a weaker surface diagonal would crush early too.
     MaterialSpec mat = test::pmma();
