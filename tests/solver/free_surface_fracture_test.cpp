@@ -202,9 +202,10 @@ TEST_CASE("the surface nodes of a crack plane stay on their side at a free edge 
   // surface ones soften first, and the interior ligament left carrying the load softens the bulk
   // bars in series with it without breaking them (6 × 6: the x-edge bars 2→3 behind the plane
   // 3.4%, the bars beyond its centre plane 1.9%); in the plate the rupture's waves break one centre
-  // bar lying in the centre plane x = 3.5·Lc [docs/theory.md §2] (quasi-statically it dissipates
-  // 1.0000, the last test case).  The interior reference (mirrors on every lateral face) is
-  // exact.
+  // bar lying in the centre plane x = 3.5·Lc [docs/theory.md §2].  Both belong to the
+  // explicit rupture (its waves, its finite rotations): pulled quasi-statically the octant
+  // dissipates 1.0016 and the plate 1.0000 (the last test case).  The interior reference (mirrors
+  // on every lateral face) is exact.
   const CrackPlaneRun edge = pull_apart(3, 3, false, {{1, 0}, {2, 0}});
   const CrackPlaneRun full = pull_apart(6, 6, false, {});
   const CrackPlaneRun plate = pull_apart(4, 1, true, {});
@@ -310,12 +311,12 @@ TEST_CASE("a crack plane across a bar one module across dissipates G_f per unit 
   }
 }
 
-TEST_CASE("a crack plane across a plane-strain plate dissipates G_f per unit area quasi-statically",
+TEST_CASE("crack planes at free faces dissipate G_f per unit area when pulled quasi-statically",
           "[solver][fracture][slow]") {
-  // The plane-strain plate 4 × 1 (free y faces) of the test case above, whose explicit pull
+  // The plane-strain plate 4 × 1 (free y faces) of the test cases above, whose explicit pull
   // dissipates 1.036 G_f·A: when the plane's interior diagonals snap, the energy they release
-  // becomes kinetic (0.17–0.36 G_f·A at its peak, against 0.2–0.6% before the first bar breaks),
-  // and its waves break one centre bar lying in the plane's centre plane x = 3.5·Lc.  That is the
+  // becomes kinetic (0.17–0.36 G_f·A at its peak, below 0.7% before the first bar breaks), and its
+  // waves break one centre bar lying in the plane's centre plane x = 3.5·Lc.  That is the
   // rupture's own dynamics, not the loading's: pulled 2, 4, 8 and 16 times slower the plate
   // dissipates 1.037, 1.035, 1.036 and 1.041 (the quarter plane 1.035 at every rate) with the same
   // kinetic energy after the rupture [docs/theory.md §2].  A check of the calibration must
@@ -324,20 +325,34 @@ TEST_CASE("a crack plane across a plane-strain plate dissipates G_f per unit are
   // half (mirror y_min; the explicit run stays symmetric: the half dissipates 1.0355, the whole
   // 1.0356) it gives 1.0000 with the half- and the quarter-toughness plane, no bar broken off the
   // plane; without the calibration 1.106 and 1.174 (the free-face nodes detach, their x-edge bars
-  // 2→3 break).  3% is the target for any crack plane; W − U (the ledger) adds what the snaps
-  // within each step release, 2.6%.
-  for (const double toughness : {0.5, 0.25}) {
-    const CrackPlaneRun r = pull_apart_quasi_statically(2, 1, true, {{1, 0}}, toughness);
-    INFO("plane of " << toughness << " G_f: all bars " << r.total << ", crossing bars "
-                     << r.crossing << ", softened behind / ahead " << r.softened_behind << " / "
-                     << r.softened_ahead << ", broken off the plane " << r.broken_off_plane
-                     << ", in its node planes " << r.broken_in_node_planes << ", W - U " << r.ledger
-                     << " G_f A");
-    CHECK(r.broken_off_plane == 0);
-    CHECK(r.broken_in_node_planes == 0);
-    CHECK(r.crossing == Approx(1.0).epsilon(1e-6));
-    CHECK(r.total == Approx(1.0).epsilon(0.03));
-    WARN("plane-strain plate, quasi-static, plane of " << toughness << " G_f: " << r.total
-                                                       << " G_f A (W - U " << r.ledger << ")");
+  // 2→3 break).  The octant of cases/04 (explicit: 1.053 with the half plane, the bulk bars next to
+  // the plane softening) gives 1.0016 and 1.0000; without the calibration 1.085 and 1.108.  3% is
+  // the target for any crack plane; W − U (the ledger) adds what the snaps within each step
+  // release, 2–3%.
+  struct Geometry {
+    const char* name;
+    int ny, nz;
+    bool plane_strain;
+    std::vector<SymmetrySpec> mirrors;
+  };
+  const std::vector<Geometry> geometries = {
+      {"half of the plane-strain plate 4x1", 2, 1, true, {{1, 0}}},
+      {"octant of cases/04", 3, 3, false, {{1, 0}, {2, 0}}}};
+  for (const Geometry& g : geometries) {
+    for (const double toughness : {0.5, 0.25}) {
+      const CrackPlaneRun r =
+          pull_apart_quasi_statically(g.ny, g.nz, g.plane_strain, g.mirrors, toughness);
+      INFO(g.name << ", plane of " << toughness << " G_f: all bars " << r.total
+                  << ", crossing bars " << r.crossing << ", softened behind / ahead "
+                  << r.softened_behind << " / " << r.softened_ahead << ", broken off the plane "
+                  << r.broken_off_plane << ", in its node planes " << r.broken_in_node_planes
+                  << ", W - U " << r.ledger << " G_f A");
+      CHECK(r.broken_off_plane == 0);
+      CHECK(r.broken_in_node_planes == 0);
+      CHECK(r.crossing == Approx(1.0).epsilon(1e-6));
+      CHECK(r.total == Approx(1.0).epsilon(0.03));
+      WARN(g.name << ", quasi-static, plane of " << toughness << " G_f: " << r.total
+                  << " G_f A (W - U " << r.ledger << ")");
+    }
   }
 }
