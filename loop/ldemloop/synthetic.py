@@ -2,7 +2,8 @@
 kind's `example` (kind.Kind.example, in ldemloop/kinds/<kind>.py): the self-test of every kind
 (tests/loop/test_kinds.py) and the blind trials (validation/loop_blind/run_trials.py) write their data here.
 
-make_dataset(folder, kind, ldem, cache): one quasi-static run of the kind's builder at the example's lattice with
+make_dataset(folder, kind, ldem, cache[, example]): one quasi-static run of the kind's builder at the example's lattice
+(`example`: a variant of the kind's, e.g. its "quick" one merged into it; quick_example) with
 E known, f_t = F_T_TRUE and G_f such that l_ch = E·G_f/f_t² sits on a node of the cache's l_ch grid
 (simulate.LOG_LCH_STEP; between nodes the model is interpolated and cannot reproduce the truth exactly), sampled at
 POINTS abscissae, with NOISE white noise (seeded) on the ordinate; the loop's base fit then starts at 0.8·f_t within
@@ -67,10 +68,18 @@ y = "{yq}"
 SPLIT = 'calibration = [{ data = "curve", part = "pre_peak" }]\nheld_out = [{ data = "curve", part = "post_peak" }]'
 
 
-def make_dataset(folder, kind, ldem, cache):
+def quick_example(kind: str) -> dict | None:
+    """The kind's example with its "quick" variant (a cheaper specimen or lattice) merged in, or None without one."""
     k = KINDS[kind]
+    return {**k, **k["quick"]} if "quick" in k else None
+
+
+def make_dataset(folder, kind, ldem, cache, example=None):
+    """Returns the synthetic run's peak ordinate, its peak increment, its last increment and its crack path
+    (SimCurve.path, None if the kind reads none)."""
+    k = example or KINDS[kind]
     b = kind_of(kind)
-    g = b.geometry(k["spec"], k["load"], resolution_of(kind))
+    g = b.geometry(k["spec"], k["load"], k.get("resolution", "test"))
     model = SpecimenModel("synthetic", b, g, Runner(ldem, cache, 2), k["final"], STEPS, 2400.0)
     c = model.direct(E_TRUE, F_T_TRUE, G_F_TRUE, {})
     xq, yq = k["x"][0], k["y"][0]
@@ -86,15 +95,16 @@ def make_dataset(folder, kind, ldem, cache):
         xs = np.linspace(x[ip] * 2 / POINTS, min(2 * x[ip], x.max()), POINTS)
     ys = metrics.model_at(xs, x, y)
     ys = ys + np.random.default_rng(7).normal(0.0, NOISE * float(np.max(y)), POINTS)
-    write_dataset(folder, kind, xs, ys, "tests/loop/test_kinds.py", (0.7, 1.4), k.get("split", SPLIT))
-    return float(np.max(y)), int(ip), len(y) - 1
+    write_dataset(folder, kind, xs, ys, "tests/loop/test_kinds.py", (0.7, 1.4), k.get("split", SPLIT), k)
+    return float(np.max(y)), int(ip), len(y) - 1, c.path
 
 
-def write_dataset(folder, kind, xs, ys, writer, ft_bounds, split):
+def write_dataset(folder, kind, xs, ys, writer, ft_bounds, split, example=None):
     """A dataset folder in the documented format (FORMAT.md) for the curve (xs, ys) in SI units: curve.csv in the
-    kind's file units, experiment.toml with E and G_f known and f_t fitted from 0.8·F_T_TRUE within
-    ft_bounds·F_T_TRUE, the split, and PROVENANCE.md naming the writer."""
-    k = KINDS[kind]
+    kind's file units, experiment.toml (the specimen and loading of `example`, default the kind's) with E and G_f
+    known and f_t fitted from 0.8·F_T_TRUE within ft_bounds·F_T_TRUE, the split, and PROVENANCE.md naming the
+    writer."""
+    k = example or KINDS[kind]
     xq, xu, xf = k["x"]
     yq, yu, yf = k["y"]
     os.makedirs(folder, exist_ok=True)

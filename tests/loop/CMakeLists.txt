@@ -122,6 +122,12 @@ foreach(kind wedge_splitting brazilian_disc uniaxial_tension uniaxial_compressio
            COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_kinds.py $<TARGET_FILE:ldem> ${kind})
   set_tests_properties(loop/kind_${kind} PROPERTIES LABELS slow TIMEOUT 300)
 endforeach()
+# The four-point shear's quick variant (its example's `quick` specimen on the `test` lattice; the example itself runs
+# on `coarse`, 7 runs of ~8 s, by hand without --quick): f_t within 2 %, the synthetic crack from the notch tip,
+# malformed copies exit 2 (7 loop runs of ~0.3 s, ~6 s wall).
+add_test(NAME loop/kind_four_point_shear
+         COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_kinds.py $<TARGET_FILE:ldem> four_point_shear --quick)
+set_tests_properties(loop/kind_four_point_shear PROPERTIES LABELS slow TIMEOUT 300)
 
 # The compact tension and DCB builders elastic on their three lattices against Saxena & Hudak's C(T) compliance
 # and Kanninen's DCB: more compliant by less than 30 %, converging (six elastic runs, ~40 s).

@@ -2,10 +2,10 @@
 """The builders of the plane kinds on synthetic data made with ldem itself, and their clear errors for malformed
 datasets: every kind whose module has an `example` (ldemloop/kinds/<kind>.py; ldemloop.synthetic.KINDS).
 
-    /usr/bin/python3 tests/loop/test_kinds.py LDEM KIND
+    /usr/bin/python3 tests/loop/test_kinds.py LDEM KIND [--quick]
 
 For KIND: a synthetic dataset (ldemloop/synthetic.py) in the documented format (FORMAT.md) is written from one quasi-static run of
-the kind's builder at the "test" lattice with E known, f_t = F_T_TRUE and G_f such that l_ch = E·G_f/f_t²
+the kind's builder at the example's lattice ("test" unless the example names another) with E known, f_t = F_T_TRUE and G_f such that l_ch = E·G_f/f_t²
 sits on a node of the cache's l_ch grid (simulate.LOG_LCH_STEP; between nodes the model is interpolated and
 cannot reproduce the truth exactly); 1 % white noise (seeded) is added to the ordinate. The loop's base fit
 (no candidate effects) starts at 0.8·f_t within [0.7, 1.4]·f_t and must recover f_t within F_T_TOL. Then
@@ -19,6 +19,19 @@ level by ~0.1 %. Measured: with 150 synthetic steps the errors were 0.7–1.3 % 
 was resolved so coarsely that a change of the search range alone moved the fit by 11 %: the synthetic run
 must resolve the peak as finely as the loop's. 2 % covers the measured spread and is far below a wrong
 ordinate scaling (the area, 2/πDt) or a wrong channel, which give errors of tens of percent.
+
+--quick: the kind's quick variant of its example (ldemloop.synthetic.quick_example: a cheaper specimen or lattice),
+the same checks and tolerances. four_point_shear has one (its example runs on `coarse`, ~8 s a run; the quick one
+on `test`, ~0.3 s); the full example stays the reference, run by hand without --quick.
+
+four_point_shear (both variants): the synthetic run's crack must grow from the notch tip, since a beam that
+cracks in bending under an inner load or support first would be a bending test with a notch, not a shear test, and
+its f_t would still come back (the data are the model's own). Its broken bars off the top and bottom faces (the
+faces' bars at the plates' edges break in bearing on every lattice) must lie within CRACK_DX of the notch plane and
+reach CRACK_RISE above the notch tip: the crack from the notch curves by about a module over its first three
+(mixed mode, measured -1.25 Lc at `test`, 0 at `coarse`), a bending crack starts at an inner point's section,
+2.25 Lc or more from the notch plane at `test` (measured: with load shares 0.7/0.3 the inner support's section
+cracks from the top face at +3.25 Lc before the peak).
 
 uniaxial_compression: the truth and the base model both crush at c = 8 (kinds/uniaxial_compression.py, COMPRESSION_BASE_RATIO), so
 the fitted f_t is exactly the UCS's scale (UCS ∝ f_t at fixed c, l_ch) and the same 2 % applies. Then the
@@ -43,12 +56,14 @@ from ldemloop.kinds import get as builder_for
 from ldemloop.run import run_loop
 from ldemloop.simulate import Runner, SpecimenModel
 from ldemloop.synthetic import (E_TRUE, F_T_TOL, F_T_TRUE, G_F_TRUE, KINDS, SPLIT, STEPS, UCS_TOL, make_dataset,
-                                resolution_of)
+                                quick_example)
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 
 
 failed = 0
+CRACK_DX = 1.5      # [Lc] the crack's broken bars off the faces, from the notch plane (docstring)
+CRACK_RISE = 2.0    # [Lc] how far above the notch tip the crack must have grown in the synthetic run
 
 
 def check(name, ok, detail=""):
@@ -104,14 +119,40 @@ def compressive_parameter(folder, ldem, tmp, peak):
     check(f"uniaxial_compression: with f_t known c is fitted, UCS within {100 * UCS_TOL:g} %", abs(err) < UCS_TOL, err)
 
 
+def crack_from_notch(kind, example, path):
+    """four_point_shear: the synthetic run's broken bars off the faces lie at the notch plane, above its tip."""
+    g = builder_for(kind).geometry(example["spec"], example["load"], example.get("resolution", "test"))
+    lc = g.spacing
+    if path is None or not len(path):
+        check(f"{kind}: the synthetic run has a crack", False, "no broken bar")
+        return
+    inner = path[(path[:, 1] > 0.5 * lc) & (path[:, 1] < g.depth - 0.5 * lc)]
+    dx = (inner[:, 0] - g.notch_x) / lc if len(inner) else np.zeros(0)
+    rise = (float(inner[:, 1].max()) - g.notch_depth) / lc if len(inner) else 0.0
+    print(f"      crack: {len(path)} broken bars, {len(inner)} off the faces at {dx.min() if len(dx) else 0:+.2f}.."
+          f"{dx.max() if len(dx) else 0:+.2f} Lc from the notch plane, up to {rise:.2f} Lc above its tip")
+    check(f"{kind}: the crack grows from the notch tip (off the faces within {CRACK_DX} Lc of the notch plane, "
+          f"{CRACK_RISE} Lc above its tip)", len(dx) > 0 and np.abs(dx).max() <= CRACK_DX and rise >= CRACK_RISE,
+          f"dx {np.round(dx, 2).tolist()}, rise {rise:.2f} Lc")
+
+
 def main():
-    ldem, kind = sys.argv[1], sys.argv[2]
+    args = [a for a in sys.argv[1:] if a != "--quick"]
+    ldem, kind = args[0], args[1]
+    example = KINDS[kind]
+    if "--quick" in sys.argv[1:]:
+        example = quick_example(kind)
+        if example is None:
+            print(f"{kind}: its example has no quick variant (ldemloop/kinds/{kind}.py, example['quick'])")
+            return 2
     tmp = tempfile.mkdtemp(prefix=f"ldem_kind_{kind}_")
     try:
         folder = os.path.join(tmp, f"synthetic_{kind}")
-        peak, ip, last = make_dataset(folder, kind, ldem, os.path.join(tmp, "truth"))
+        peak, ip, last, path = make_dataset(folder, kind, ldem, os.path.join(tmp, "truth"), example)
         check(f"{kind}: the synthetic run peaks inside its ramp (step {ip} of {last})", 3 < ip < 0.8 * last, ip)
-        rep = run_loop(folder, ldem, os.path.join(tmp, "out"), jobs=2, resolution=resolution_of(kind),
+        if kind == "four_point_shear":
+            crack_from_notch(kind, example, path)
+        rep = run_loop(folder, ldem, os.path.join(tmp, "out"), jobs=2, resolution=example.get("resolution", "test"),
                        log=lambda *a: None,
                        only_effects=[])
         ft = rep["fitted_base"]["tensile_strength"]
@@ -120,7 +161,7 @@ def main():
               f"{rep['simulations']} simulations, {rep['wall_time_s']} s")
         check(f"{kind}: base fit recovers f_t within {100 * F_T_TOL:g} %", abs(err) < F_T_TOL, err)
         # malformed: a geometry that cannot be built -> exit 2 naming the key
-        old, new, key = KINDS[kind]["bad"]
+        old, new, key = example["bad"]
         bad = os.path.join(tmp, f"bad_{kind}")
         shutil.copytree(folder, bad)
         t = open(os.path.join(bad, "experiment.toml")).read()
@@ -132,14 +173,14 @@ def main():
               p.returncode == 2 and f"experiment.toml: {key}" in p.stderr, (p.returncode, p.stderr[-400:]))
         # a curve whose abscissa the builder cannot simulate -> exit 2 naming the axis and the supported ones
         t = open(os.path.join(folder, "experiment.toml")).read()
-        other = KINDS[kind]["unsupported_x"]
+        other = example["unsupported_x"]
         axis = os.path.join(tmp, f"axis_{kind}")
         shutil.copytree(folder, axis)
-        xq = KINDS[kind]["x"][0]
+        xq = example["x"][0]
         open(os.path.join(axis, "experiment.toml"), "w").write(t.replace(f'x = "{xq}"', f'x = "{other}"'))
         csv = open(os.path.join(axis, "curve.csv")).read().replace(f"{xq} [", f"{other} [")
         if other == "time":
-            csv = csv.replace(f"{other} [{KINDS[kind]['x'][1]}]", f"{other} [s]")
+            csv = csv.replace(f"{other} [{example['x'][1]}]", f"{other} [s]")
         open(os.path.join(axis, "curve.csv"), "w").write(csv)
         p = subprocess.run([sys.executable, os.path.join(ROOT, "loop", "ldem_loop.py"), axis, "--ldem", ldem,
                             "--out", os.path.join(tmp, "out_axis")], capture_output=True, text=True)

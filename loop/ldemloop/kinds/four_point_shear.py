@@ -115,8 +115,8 @@ class FourPointShear(CurveKind):
     # notch 0.06 m at midspan, antisymmetric four-point shear (Bažant & Pfeiffer 1986, ACI J. 83:456): inner
     # support and load c = 0.05 m either side of the notch, outer ones d = 0.2 m, shares d/(c + d) = 0.8 (inner
     # load) and c/(c + d) = 0.2 (outer): the notched section carries no moment and a shear force of 0.6·P
-    # (statics), the inner sections c·0.6·P. On the `coarse` lattice (20 modules deep): on `test` (8) the notch, 2
-    # modules deep, concentrates too little and the beam cracks in bending under the inner points first.
+    # (statics), the inner sections c·0.6·P. On the `coarse` lattice (20 modules deep): on `test` (8) the plates,
+    # at least 2 Lc wide, reach the notch's CMSD gauge (its quick variant below moves the inner support out).
     example = {
         "specimen": ('length = 0.6\ndepth = 0.2\nthickness = 0.1\nnotch_depth = 0.06\nsupports = [0.1, 0.35]\n'
                      'load_points = [0.25, 0.5]\nload_shares = [0.8, 0.2]'),
@@ -127,6 +127,22 @@ class FourPointShear(CurveKind):
         "bad": ("load_shares = [0.8, 0.2]", "load_shares = [0.8, 0.3]", "specimens.block.load_shares"),
         "unsupported_x": "time",
         "resolution": "coarse",
+        # The quick variant (tests/loop/test_kinds.py --quick, ctest loop/kind_four_point_shear): the same beam on
+        # the `test` lattice (Lc = 0.025 m, 24 × 8 modules, a run ~0.3 s against ~8 s at `coarse`). There the
+        # plates are 2 Lc wide, and the inner support at 0.35 m would reach the notch's CMSD gauge, so it stands one
+        # column further out, at 0.375 m: the notched section then carries 0.53·P of shear and a small moment
+        # (0.011·P·m, statics of the built points), the inner load's section 0.041·P·m. The crack grows from the
+        # notch tip (the test checks where the broken bars lie); apart from it only the face bars at the plates'
+        # edges break, as at `coarse`. With shares 0.7/0.3 instead the inner support's section (0.038·P·m, top in
+        # tension) cracks in bending at the peak.
+        "quick": {
+            "specimen": ('length = 0.6\ndepth = 0.2\nthickness = 0.1\nnotch_depth = 0.06\nsupports = [0.1, 0.375]\n'
+                         'load_points = [0.25, 0.5]\nload_shares = [0.8, 0.2]'),
+            "spec": {"length": 0.6, "depth": 0.2, "thickness": 0.1, "notch_depth": 0.06, "supports": (0.1, 0.375),
+                     "load_points": (0.25, 0.5), "load_shares": (0.8, 0.2)},
+            "final": 3e-5,
+            "resolution": "test",
+        },
     }
 
     def parse_specimen(self, t, raw, p):
