@@ -37,11 +37,20 @@ endforeach()
 
 # The lattice side of mixed_mode and notch_width (tests/loop/test_selftest_mixed_notch.py --quick): the notch slot's
 # modules and CMOD gauge in the case text and ldem info's module count, the diagonal strength key (no run, ~0.8 s
-# of CPU). Its full run (each effect planted in synthetic ldem data and recovered, ~100 runs, ~90 s of CPU) is not a
+# of CPU). Its full run (each effect planted in synthetic ldem data and recovered, ~100 runs, ~80 s of CPU) is not a
 # ctest: the suite's time budget cannot hold it; run it by hand (loop/README.md gives the command and the figures).
 add_test(NAME loop/effects_lattice
          COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_selftest_mixed_notch.py $<TARGET_FILE:ldem> --quick)
 set_tests_properties(loop/effects_lattice PROPERTIES LABELS quick TIMEOUT 60)
+# Its --short recovery, one effect a ctest (f_t's window narrowed to 3 l_ch nodes, ramps to twice the peak's CMOD):
+# mixed_mode planted in two beams selected with s_d within 0.1, none planted none selected (30 runs, ~5 s of CPU);
+# a 2-module slot selected with w within 0.5 module, a zero-width dataset none selected (12 coarse runs, ~16 s).
+foreach(effect mixed_mode notch_width)
+  add_test(NAME loop/effects_lattice_${effect}
+           COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_selftest_mixed_notch.py $<TARGET_FILE:ldem>
+                   --short --only ${effect})
+  set_tests_properties(loop/effects_lattice_${effect} PROPERTIES LABELS slow TIMEOUT 300)
+endforeach()
 
 # One rule for a band without a central column: the mid-band, in one file or two grouped files, for the comparison
 # and for the split's pre_peak/post_peak (no simulation, < 1 s).
