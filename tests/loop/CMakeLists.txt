@@ -37,11 +37,20 @@ endforeach()
 
 # The lattice side of mixed_mode and notch_width (tests/loop/test_selftest_mixed_notch.py --quick): the notch slot's
 # modules and CMOD gauge in the case text and ldem info's module count, the diagonal strength key (no run, ~0.8 s
-# of CPU). Its full run (each effect planted in synthetic ldem data and recovered, ~100 runs, ~90 s of CPU) is not a
+# of CPU). Its full run (each effect planted in synthetic ldem data and recovered, ~100 runs, ~80 s of CPU) is not a
 # ctest: the suite's time budget cannot hold it; run it by hand (loop/README.md gives the command and the figures).
 add_test(NAME loop/effects_lattice
          COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_selftest_mixed_notch.py $<TARGET_FILE:ldem> --quick)
 set_tests_properties(loop/effects_lattice PROPERTIES LABELS quick TIMEOUT 60)
+# Its --short recovery, one effect a ctest (f_t's window narrowed to 3 l_ch nodes, ramps to twice the peak's CMOD):
+# mixed_mode planted in two beams selected with s_d within 0.1, none planted none selected (30 runs, ~5 s of CPU);
+# a 2-module slot selected with w within 0.5 module, a zero-width dataset none selected (12 coarse runs, ~16 s).
+foreach(effect mixed_mode notch_width)
+  add_test(NAME loop/effects_lattice_${effect}
+           COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_selftest_mixed_notch.py $<TARGET_FILE:ldem>
+                   --short --only ${effect})
+  set_tests_properties(loop/effects_lattice_${effect} PROPERTIES LABELS slow TIMEOUT 300)
+endforeach()
 
 # One rule for a band without a central column: the mid-band, in one file or two grouped files, for the comparison
 # and for the split's pre_peak/post_peak (no simulation, < 1 s).
@@ -122,6 +131,12 @@ foreach(kind wedge_splitting brazilian_disc uniaxial_tension uniaxial_compressio
            COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_kinds.py $<TARGET_FILE:ldem> ${kind})
   set_tests_properties(loop/kind_${kind} PROPERTIES LABELS slow TIMEOUT 300)
 endforeach()
+# The four-point shear's quick variant (its example's `quick` specimen on the `test` lattice; the example itself runs
+# on `coarse`, 7 runs of ~8 s, by hand without --quick): f_t within 2 %, the synthetic crack from the notch tip,
+# malformed copies exit 2 (7 loop runs of ~0.3 s, ~6 s wall).
+add_test(NAME loop/kind_four_point_shear
+         COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_kinds.py $<TARGET_FILE:ldem> four_point_shear --quick)
+set_tests_properties(loop/kind_four_point_shear PROPERTIES LABELS slow TIMEOUT 300)
 
 # The compact tension and DCB builders elastic on their three lattices against Saxena & Hudak's C(T) compliance
 # and Kanninen's DCB: more compliant by less than 30 %, converging (six elastic runs, ~40 s).
