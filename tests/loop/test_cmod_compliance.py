@@ -22,8 +22,10 @@ A wrong force scale (thickness / Lc), CMOD gauge or lattice stiffness moves the 
 bracket's width at `normal` (a + Lc/2 is 15 % more compliant than a there).
 """
 
+import atexit
 import csv
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -70,6 +72,7 @@ def lattice_compliance(ldem: str, resolution: str, work: str) -> tuple:
 def main() -> int:
     ldem = sys.argv[1]
     work = tempfile.mkdtemp(prefix="ldem_cmod_compliance_")
+    atexit.register(shutil.rmtree, work, ignore_errors=True)  # (its runs are not needed once checked)
     c_lefm = lefm_compliance(A)
     failures, ratios = [], []
     for res in ("test", "coarse", "normal"):

@@ -10,10 +10,12 @@ Case: cases/zhang_paulino/case1_homogeneous.toml on a 30 × 30 lattice of Lc = 0
 (the crack branches at about 6 µs), 3 members with node jitter 0.05 Lc (about 0.6 s of CPU each).
 """
 
+import atexit
 import contextlib
 import io
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -44,6 +46,7 @@ def read(path):
 def main() -> int:
     ldem = os.path.abspath(sys.argv[1])
     work = tempfile.mkdtemp(prefix="ldem_ensemble_")
+    atexit.register(shutil.rmtree, work, ignore_errors=True)  # (its runs are not needed once checked)
     common = [CASE, "--n", "3", "--perturb", "jitter=0.05"] + [a for s in SETS for a in ("--set", s)]
     env = dict(os.environ, PYTHONPATH=os.path.join(ROOT, "loop"))
     local = subprocess.run([ldem, "ensemble"] + common + ["--out", os.path.join(work, "local"), "--jobs", "2"],

@@ -11,8 +11,10 @@ times are checked to be so, or the test would not show that the order of the res
 of completion).
 """
 
+import atexit
 import logging
 import os
+import shutil
 import sys
 import tempfile
 
@@ -78,6 +80,7 @@ def loop_curve(ldem, ex, work):
 def main() -> int:
     ldem = sys.argv[1]
     work = tempfile.mkdtemp(prefix="ldem_executor_")
+    atexit.register(shutil.rmtree, work, ignore_errors=True)  # (its runs are not needed once checked)
     local = executor.LocalProcesses(2)
     exercise("local processes", local)
     # a cluster of two single-thread workers over TCP, reached by its address like a remote one (tasks and

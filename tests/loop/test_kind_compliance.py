@@ -30,7 +30,9 @@ What is asserted, and why:
   (ratio 1.9) move the ratio out of (1, 1.3) or break the order.
 """
 
+import atexit
 import os
+import shutil
 import sys
 import tempfile
 
@@ -72,6 +74,7 @@ def compliance(ldem, kind, spec, res, work):
 def main() -> int:
     ldem = sys.argv[1]
     work = tempfile.mkdtemp(prefix="ldem_kind_compliance_")
+    atexit.register(shutil.rmtree, work, ignore_errors=True)  # (its runs are not needed once checked)
     failures = []
     for kind, spec in (("compact_tension", CT), ("double_cantilever_beam", DCB)):
         ratios = []

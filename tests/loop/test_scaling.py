@@ -12,7 +12,9 @@ by that much in load where bars soften (different iteration paths); 5e-3 of the 
 measured difference is printed. A scaling that is wrong (e.g. forces × a instead of a·b) is off by 10 %.
 """
 
+import atexit
 import os
+import shutil
 import sys
 import tempfile
 
@@ -28,6 +30,7 @@ from ldemloop.simulate import E_REF, EPS_REF, material_toml
 def main() -> int:
     ldem = sys.argv[1]
     work = tempfile.mkdtemp(prefix="ldem_loop_scaling_")
+    atexit.register(shutil.rmtree, work, ignore_errors=True)  # (its runs are not needed once checked)
     model = synthetic.synthetic_model(ldem, work)
     l_ch = 0.3
     E, ft = 37e9, 4.1e6
