@@ -155,7 +155,7 @@ def node_of(l_ch: float) -> float:
     return 10 ** (round(math.log10(l_ch) / LOG_LCH_STEP) * LOG_LCH_STEP)
 
 
-def _refit_anchored(problem, e, ctx, anchor, starts):
+def _refit_anchored(problem, e, ctx, anchor, starts, tried=None):
     """Refit with the effect as an increment at the node `anchor`; while the refit's l_ch moves to another
     node, re-anchor there and refit (at most 3 times). Returns the refit with the lowest calibration objective
     and its anchor, not the last one (a refit at a new anchor starts from the previous one and can end worse),
@@ -164,7 +164,7 @@ def _refit_anchored(problem, e, ctx, anchor, starts):
     refit also starts from the given starts (the effect switched off). The starts themselves are candidates too,
     each at its own l_ch node: with the effect switched off they are the base model, so the refit kept is never
     worse than the base model on the calibration points (a refit that moved to another node can be: its increment
-    there differs from the one it was fitted with)."""
+    there differs from the one it was fitted with). tried: a list the anchors fitted at are appended to."""
     best = None
     first = list(starts)
     for st in first:
@@ -174,6 +174,8 @@ def _refit_anchored(problem, e, ctx, anchor, starts):
             best = ({"theta": dict(st), "objective": objective, "evaluations": 1, "converged": True}, node)
     for _ in range(3):
         f = problem.fit(e, starts=starts, anchor=anchor)
+        if tried is not None:
+            tried.append(anchor)
         moved = node_of(problem.l_ch(f["theta"]))
         same = abs(math.log10(moved / anchor)) < 1e-9
         objective = f["objective"] if same else problem.objective(f["theta"], e, moved)
@@ -184,6 +186,54 @@ def _refit_anchored(problem, e, ctx, anchor, starts):
         anchor = moved
         starts = [f["theta"]] + first
     return best
+
+
+def _same_node(a: float, b: float) -> bool:
+    return abs(math.log10(a / b)) < 1e-9
+
+
+def _lch_nodes_in_bounds(problem) -> tuple:
+    """(lowest, highest) l_ch grid node the base parameters' bounds reach (l_ch = E·G_f/f_t² is monotonic in each,
+    so its extremes are at corners of the bounds' box)."""
+    free = problem.material.free
+    values = []
+    for corner in range(2 ** len(free)):
+        th = {p.name: (p.hi if corner >> i & 1 else p.lo) for i, p in enumerate(free)}
+        values.append(problem.l_ch({**{p.name: p.start for p in free}, **th}))
+    return node_of(min(values)), node_of(max(values))
+
+
+def _walk_anchors(problem, e, ctx, best, starts, tried):
+    """The anchored refit's search over its anchor: from the node of the best refit's l_ch, a refit anchored at each
+    neighbouring l_ch node (one grid step up and down, within the nodes the bounds reach) not fitted at yet; the
+    walk moves to the lower objective (each with the increment at its own l_ch node, as _refit_anchored compares
+    them) and stops where neither neighbour lowers it. Why: a refit is drawn to its anchor, where its increment is
+    exact, and elsewhere rests on an increment at the wrong brittleness, so a refit anchored far from the truth
+    settles near its anchor and the re-anchoring of _refit_anchored never leaves it (a 3PB beam 10 modules deep
+    with a 2-module slot planted at f_t = 3 MPa, l_ch = 0.2 m, base fit 0.7·f_t: the refits anchored at the base
+    fit's and the starting values' nodes, 0.40 and 0.32 m, ended at w = 2.0 modules, f_t = 2.26 MPa, calibration
+    RMS 0.036, against the 1 % noise at the truth's own node; the walk: 0.25, 0.20 m, w = 2.04 modules, f_t =
+    3.00 MPa, RMS 0.010). It finds a local minimum of the objective over the nodes only (tests/loop/
+    test_anchored_refit.py, loop/README.md: a case it misses). A walk the budget stops keeps the best refit so far
+    (the one without the walk at worst). Returns (best refit, its anchor)."""
+    lo, hi = _lch_nodes_in_bounds(problem)
+    step = 10 ** LOG_LCH_STEP
+    while True:
+        node = node_of(problem.l_ch(best[0]["theta"]))
+        better = None
+        for nb in (node / step, node * step):
+            nb = node_of(nb)
+            if nb < lo * (1 - 1e-9) or nb > hi * (1 + 1e-9) or any(_same_node(nb, t) for t in tried):
+                continue
+            try:
+                fa = _refit_anchored(problem, e, ctx, nb, [best[0]["theta"]] + list(starts), tried)
+            except budget_mod.BudgetExhausted:
+                return best
+            if fa[0]["objective"] < (better or best)[0]["objective"]:
+                better = fa
+        if better is None:
+            return best
+        best = better
 
 
 def _evaluate(problem: Problem, theta: dict, effect, anchor=None):
@@ -391,7 +441,7 @@ def _per_material(ds, mats, ldem, out_dir, jobs, resolution, cache_dir, log, onl
 
 def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=None, log=print,
              only_effects=None, budget_min=None, event_steps=False, lattice_error=False,
-             bootstrap_draws=uncertainty.DEFAULT_DRAWS, forward_selection=False):
+             bootstrap_draws=uncertainty.DEFAULT_DRAWS, forward_selection=False, candidate_curves=None):
     """The whole loop on a dataset folder (or a loaded Dataset). Raises DatasetError / UnsupportedError (exit 2) or
     SimulationError (exit 1). Several materials: the loop on each (_per_material).
     resolution "auto": the finest lattice whose modelled loop time fits budget_min (budget.py; default
@@ -402,7 +452,9 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
     bootstrap_draws: draws of the selection's bootstrap (uncertainty.py; 0: none). forward_selection: try further
     effects after the first, and pairs where none passes alone (forward.py; `--forward`). Off by default: each step
     refits up to three models of two or three effects on the union of their grids (a wedge-splitting trial with a
-    softening kink planted made 934 runs with it, 184 without: validation/loop_blind/README.md)."""
+    softening kink planted made 934 runs with it, 184 without: validation/loop_blind/README.md).
+    candidate_curves: "exact" or "anchored" imposes how the candidates' curves are made (the tests of each path on a
+    cheap lattice); None: by the base fit's run time (EXACT_RUN_S)."""
     t0 = time.time()
     if budget_min is None and resolution == "auto":
         budget_min = budget_mod.DEFAULT_BUDGET_MIN
@@ -426,7 +478,7 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
     if len(mats) > 1:
         return _per_material(ds, mats, ldem, out_dir, jobs, resolution, cache_dir, log, only_effects, budget_min,
                              event_steps, lattice_error, t0, bootstrap_draws=bootstrap_draws,
-                             forward_selection=forward_selection)
+                             forward_selection=forward_selection, candidate_curves=candidate_curves)
     material = ds.materials[mats[0]]
     mp = material_params(material, mats[0], builder)
     os.makedirs(out_dir, exist_ok=True)
@@ -531,6 +583,10 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
     # depend on what other processes share the cores or on what an earlier loop left in the cache.
     runs_ok = [r["cpu_s"] for r in runner.used[runs_before_base:] if r.get("status") == "ok" and "cpu_s" in r]
     exact = bool(runs_ok) and float(np.mean(runs_ok)) < EXACT_RUN_S
+    if candidate_curves is not None:
+        if candidate_curves not in ("exact", "anchored"):
+            raise ValueError(f"candidate_curves = {candidate_curves!r}: give \"exact\", \"anchored\" or None")
+        exact = candidate_curves == "exact"
     if exact:
         log(f"  candidates with exact curves (mean run {np.mean(runs_ok):.2f} s CPU < {EXACT_RUN_S} s)")
     start_free = {p.name: p.start for p in mp.free}
@@ -568,20 +624,23 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
             # anchors: the base fit's node and the node of the dataset's starting values (a strong effect can
             # pull the base fit's l_ch far from the truth, and the increment is then computed at the wrong
             # brittleness); each refit starts with the effect switched off; the lower calibration objective
-            # is kept.
+            # is kept; then the walk over anchors from the best one's node (_walk_anchors).
             f, anchor = None, None
             if exact:   # exact curves: one refit from both starting points, no anchor
                 f = problem.fit(e, starts=[{**base["theta"], **e.neutral(ctx)}, {**start_free, **e.neutral(ctx)}]
                                 + list(extra_starts))
             else:
-                tried = []
+                tried, first = [], []
                 for a0, st0 in ((node_of(base_lch), base["theta"]), (node_of(start_lch), start_free)):
-                    if any(abs(math.log10(a0 / t)) < 1e-9 for t in tried):
+                    if any(_same_node(a0, t) for t in first):
                         continue
-                    tried.append(a0)
-                    fa, aa = _refit_anchored(problem, e, ctx, a0, [{**st0, **e.neutral(ctx)}] + list(extra_starts))
+                    first.append(a0)
+                    fa, aa = _refit_anchored(problem, e, ctx, a0, [{**st0, **e.neutral(ctx)}] + list(extra_starts),
+                                             tried)
                     if f is None or fa["objective"] < f["objective"]:
                         f, anchor = fa, aa
+                f, anchor = _walk_anchors(problem, e, ctx, (f, anchor), [{**base["theta"], **e.neutral(ctx)}]
+                                          + list(extra_starts), tried)
         except FeatureMissing as fm:
             return {"name": e.name, "available": False, "signature": e.signature,
                     "reason": f"this ldem binary lacks the feature: {fm}"}

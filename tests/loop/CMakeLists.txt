@@ -211,6 +211,14 @@ set_tests_properties(loop/first_drop PROPERTIES LABELS quick TIMEOUT 60)
 add_test(NAME loop/path_only COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_path_only.py $<TARGET_FILE:ldem>)
 set_tests_properties(loop/path_only PROPERTIES LABELS slow TIMEOUT 120)
 
+# The anchored refit (run._refit_anchored and its walk over anchors, the candidates' path where runs are costly)
+# imposed on the `test` lattice (run_loop candidate_curves="anchored"): a 2-module slot planted in a notched beam
+# whose base fit lands two l_ch nodes from the truth recovered (f_t within 2 %, w within 0.25 module, score below 0.8x
+# the base's), a zero-width dataset none selected (32 runs, ~11 s of CPU).
+add_test(NAME loop/anchored_refit
+         COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_anchored_refit.py $<TARGET_FILE:ldem>)
+set_tests_properties(loop/anchored_refit PROPERTIES LABELS slow TIMEOUT 300)
+
 # Every test of this folder imports the package ldemloop (loop/) through the environment (tests/CMakeLists.txt).
 get_property(loop_tests DIRECTORY PROPERTY TESTS)
 set_tests_properties(${loop_tests} PROPERTIES ENVIRONMENT "${LDEM_LOOP_ENV}")
