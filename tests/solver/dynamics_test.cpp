@@ -345,17 +345,9 @@ TEST_CASE("a prismatic block pulled apart dissipates G_f per unit crack area",
   for (const LawInfo& law : law_registry())
     for (double lc : {5e-5, 2.5e-5}) {
       const int n = 3;
-      MaterialSpec mat = test::pmma();
-      mat.law_settings = law.defaults;
       const double gf = 352.3, weak_gf = 0.5 * gf;
-      mat.peak_strain = FieldSpec::constant_value(0.0);
-      // R_f giving ε_p = 0.025 at G_f = 352.3 J/m² (the PMMA of Kosteski et al.).
-      mat.failure_factor = FieldSpec::constant_value(0.025 / std::sqrt(gf / ((1 - 0.0625) * kE)));
-      mat.fracture_energy.kind = FieldSpec::Kind::tabulated;
-      mat.fracture_energy.axis = 0;
-      mat.fracture_energy.positions = {0.0,      2.9 * lc, 3.0 * lc, 3.5 * lc,
-                                       3.6 * lc, 4.4 * lc, 4.5 * lc, 6 * lc};
-      mat.fracture_energy.values = {gf, gf, weak_gf, weak_gf, gf, gf, 2.5 * gf, 2.5 * gf};
+      MaterialSpec mat = test::weak_plane_pmma(lc, gf, weak_gf);
+      mat.law_settings = law.defaults;
       const LatticeModel m =
           build_cubic_lattice(with_mirrors(test::box(6, n, n, lc), {{0, 0}, {1, 0}, {2, 0}}), mat);
       const double length = 6 * lc;

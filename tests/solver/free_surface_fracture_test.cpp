@@ -40,14 +40,7 @@ struct WeakPlaneBar {
   WeakPlaneBar(int ny, int nz, bool plane_strain, const std::vector<SymmetrySpec>& lateral_mirrors,
                double plane_toughness_ratio) {
     const double weak_gf = plane_toughness_ratio * gf;
-    MaterialSpec mat = test::pmma();
-    mat.peak_strain = FieldSpec::constant_value(0.0);
-    mat.failure_factor = FieldSpec::constant_value(0.025 / std::sqrt(gf / ((1 - 0.0625) * kE)));
-    mat.fracture_energy.kind = FieldSpec::Kind::tabulated;
-    mat.fracture_energy.axis = 0;
-    mat.fracture_energy.positions = {0.0,      2.9 * lc, 3.0 * lc, 3.5 * lc,
-                                     3.6 * lc, 4.4 * lc, 4.5 * lc, 6 * lc};
-    mat.fracture_energy.values = {gf, gf, weak_gf, weak_gf, gf, gf, 2.5 * gf, 2.5 * gf};
+    const MaterialSpec mat = test::weak_plane_pmma(lc, gf, weak_gf);
     LatticeSpec spec = test::box(6, ny, nz, lc);
     spec.plane_strain = plane_strain;
     spec.free_surface_calibration = true;

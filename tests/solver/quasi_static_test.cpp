@@ -48,15 +48,8 @@ struct WeakPlaneBlock {
   LatticeModel model;
   std::vector<PrescribedMotion> bc;
   explicit WeakPlaneBlock(const BarLawSettings& law = {}) {
-    MaterialSpec mat = test::pmma();
+    MaterialSpec mat = test::weak_plane_pmma(lc, gf, weak_gf);
     mat.law_settings = law;
-    mat.peak_strain = FieldSpec::constant_value(0.0);
-    mat.failure_factor = FieldSpec::constant_value(0.025 / std::sqrt(gf / ((1 - 0.0625) * kE)));
-    mat.fracture_energy.kind = FieldSpec::Kind::tabulated;
-    mat.fracture_energy.axis = 0;
-    mat.fracture_energy.positions = {0.0,      2.9 * lc, 3.0 * lc, 3.5 * lc,
-                                     3.6 * lc, 4.4 * lc, 4.5 * lc, 6 * lc};
-    mat.fracture_energy.values = {gf, gf, weak_gf, weak_gf, gf, gf, 2.5 * gf, 2.5 * gf};
     LatticeSpec spec = test::box(6, n, n, lc);
     for (int axis = 0; axis < 3; ++axis) spec.symmetry.push_back({axis, 0});
     model = build_cubic_lattice(spec, mat);
