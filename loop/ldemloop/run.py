@@ -155,6 +155,10 @@ def node_of(l_ch: float) -> float:
     return 10 ** (round(math.log10(l_ch) / LOG_LCH_STEP) * LOG_LCH_STEP)
 
 
+def _same_node(a: float, b: float) -> bool:
+    return abs(math.log10(a / b)) < 1e-9
+
+
 def _refit_anchored(problem, e, ctx, anchor, starts, tried=None):
     """Refit with the effect as an increment at the node `anchor`; while the refit's l_ch moves to another
     node, re-anchor there and refit (at most 3 times). Returns the refit with the lowest calibration objective
@@ -177,7 +181,7 @@ def _refit_anchored(problem, e, ctx, anchor, starts, tried=None):
         if tried is not None:
             tried.append(anchor)
         moved = node_of(problem.l_ch(f["theta"]))
-        same = abs(math.log10(moved / anchor)) < 1e-9
+        same = _same_node(moved, anchor)
         objective = f["objective"] if same else problem.objective(f["theta"], e, moved)
         if best is None or objective < best[0]["objective"]:
             best = (dict(f, objective=objective), moved)
@@ -186,10 +190,6 @@ def _refit_anchored(problem, e, ctx, anchor, starts, tried=None):
         anchor = moved
         starts = [f["theta"]] + first
     return best
-
-
-def _same_node(a: float, b: float) -> bool:
-    return abs(math.log10(a / b)) < 1e-9
 
 
 def _lch_nodes_in_bounds(problem) -> tuple:
@@ -587,7 +587,9 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
         if candidate_curves not in ("exact", "anchored"):
             raise ValueError(f"candidate_curves = {candidate_curves!r}: give \"exact\", \"anchored\" or None")
         exact = candidate_curves == "exact"
-    if exact:
+    if candidate_curves is not None:
+        log(f"  candidates with {candidate_curves} curves (imposed by the caller)")
+    elif exact:
         log(f"  candidates with exact curves (mean run {np.mean(runs_ok):.2f} s CPU < {EXACT_RUN_S} s)")
     start_free = {p.name: p.start for p in mp.free}
     start_lch = problem.l_ch(start_free)
