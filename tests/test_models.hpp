@@ -2,8 +2,10 @@
 // The tests' model builders: the sample lattice blocks (lattice/sample_blocks.hpp), which the
 // benchmarks use too.
 #include <cmath>
+#include <vector>
 
 #include "../lattice/sample_blocks.hpp"
+#include "../solver/boundary.hpp"
 
 namespace ldem::test {
 using samples::box;
@@ -25,5 +27,22 @@ inline MaterialSpec weak_plane_pmma(double lc, double gf, double weak_gf) {
                                    3.6 * lc, 4.4 * lc, 4.5 * lc, 6 * lc};
   mat.fracture_energy.values = {gf, gf, weak_gf, weak_gf, gf, gf, 2.5 * gf, 2.5 * gf};
   return mat;
+}
+
+// The constraints of a model's declared symmetry planes as prescribed motions (the normal
+// component held at zero), as the driver makes them from a case's symmetry keys; `kind` is
+// velocity for the explicit solver, displacement for the quasi-static one.
+inline std::vector<PrescribedMotion> mirror_motions(
+    const LatticeModel& model, PrescribedMotion::Kind kind = PrescribedMotion::Kind::velocity) {
+  std::vector<PrescribedMotion> out;
+  for (const auto& c : model.symmetry_constraints) {
+    PrescribedMotion pm;
+    pm.name = "mirror";
+    pm.nodes = c.nodes;
+    pm.component = c.component;
+    pm.kind = kind;
+    out.push_back(pm);
+  }
+  return out;
 }
 }  // namespace ldem::test

@@ -43,13 +43,8 @@ std::unique_ptr<Simulation> run(const LatticeModel& model, Kernel kernel, int th
   s.damping = 0.0;
   s.bar_kernel = kernel;
   std::vector<PrescribedMotion> motions = {pull(model, "x_min", -v), pull(model, "x_max", v)};
-  for (const auto& c : model.symmetry_constraints) {
-    PrescribedMotion pm;
-    pm.name = "mirror";
-    pm.nodes = c.nodes;
-    pm.component = c.component;
+  for (const PrescribedMotion& pm : test::mirror_motions(model))
     if (pm.component != 0) motions.push_back(pm);
-  }
   auto sim = std::make_unique<Simulation>(model.network, s, motions, std::vector<AppliedForce>{},
                                           std::vector<Probe>{}, threads);
   for (int k = 0; k < steps; ++k) REQUIRE(sim->step(k % 10 == 0));

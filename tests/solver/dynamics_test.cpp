@@ -26,19 +26,6 @@ PrescribedMotion fix(const LatticeModel& m, const std::string& face, int comp) {
   return pm;
 }
 
-// The constraints of the model's declared symmetry planes, as the driver makes them.
-std::vector<PrescribedMotion> mirrors(const LatticeModel& m) {
-  std::vector<PrescribedMotion> out;
-  for (const auto& c : m.symmetry_constraints) {
-    PrescribedMotion pm;
-    pm.name = "mirror";
-    pm.nodes = c.nodes;
-    pm.component = c.component;
-    out.push_back(pm);
-  }
-  return out;
-}
-
 LatticeSpec with_mirrors(LatticeSpec spec, std::initializer_list<std::pair<int, int>> planes) {
   for (auto [axis, side] : planes) spec.symmetry.push_back({axis, side});
   return spec;
@@ -138,7 +125,7 @@ TEST_CASE("a laterally constrained plane wave travels at sqrt(C11/rho)", "[solve
         with_mirrors(test::box(240, 2, 2, lc), {{1, 0}, {1, 1}, {2, 0}, {2, 1}});
     const LatticeModel m = build_cubic_lattice(spec, test::pmma(nu));
     SolverSettings s;
-    std::vector<PrescribedMotion> bc = mirrors(m);
+    std::vector<PrescribedMotion> bc = test::mirror_motions(m);
     bc.push_back(pull(m, "x_min", 0, 1.0, 0.0));
     Simulation sim(m.network, s, bc, {}, {}, 2);
     const double c11 = NayfehHefzy::from_poisson(nu).c11_factor() * kE;
@@ -354,7 +341,7 @@ TEST_CASE("a prismatic block pulled apart dissipates G_f per unit crack area",
       const double v = 0.02 * kC0 * 0.025;  // reaches ε_p·L in ~50 wave transits of the bar
       SolverSettings s;
       s.damping = 0.05 * kC0 / length;
-      std::vector<PrescribedMotion> bc = mirrors(m);
+      std::vector<PrescribedMotion> bc = test::mirror_motions(m);
       bc.push_back(pull(m, "x_max", 0, v, 5 * length / kC0));
       Simulation sim(m.network, s, bc, {}, {}, 2);
       // Well past ε_u of the whole bar (0.06 for the linear law, 0.105 for the exponential one).

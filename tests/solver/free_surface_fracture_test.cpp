@@ -49,13 +49,7 @@ struct WeakPlaneBar {
     spec.held_faces.push_back({0, 1});  // the grip x_max is pulled along x (as a case file says)
     model = build_cubic_lattice(spec, mat);
     expected = weak_gf * ny * nz * lc * lc;
-    for (const auto& c : model.symmetry_constraints) {
-      PrescribedMotion pm;
-      pm.name = "mirror";
-      pm.nodes = c.nodes;
-      pm.component = c.component;
-      mirrors.push_back(pm);
-    }
+    mirrors = test::mirror_motions(model);
   }
 
   // The law's dissipated energy of every bar from the history ε_max, by class.

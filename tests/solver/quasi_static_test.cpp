@@ -26,19 +26,6 @@ PrescribedMotion motion(const LatticeModel& m, const std::string& face, int comp
   return pm;
 }
 
-std::vector<PrescribedMotion> mirror_motions(const LatticeModel& m) {
-  std::vector<PrescribedMotion> out;
-  for (const auto& c : m.symmetry_constraints) {
-    PrescribedMotion pm;
-    pm.name = "mirror";
-    pm.nodes = c.nodes;
-    pm.component = c.component;
-    pm.kind = PrescribedMotion::Kind::displacement;
-    out.push_back(pm);
-  }
-  return out;
-}
-
 // The prismatic block of the explicit test (dynamics_test.cpp): 6 modules, octant with three mirror
 // planes, a weak crack plane at x ∈ [3, 3.5]·Lc made by G_f with ε_p from the failure factor,
 // tougher grip layers; pulled at x_max.
@@ -53,7 +40,7 @@ struct WeakPlaneBlock {
     LatticeSpec spec = test::box(6, n, n, lc);
     for (int axis = 0; axis < 3; ++axis) spec.symmetry.push_back({axis, 0});
     model = build_cubic_lattice(spec, mat);
-    bc = mirror_motions(model);
+    bc = test::mirror_motions(model, PrescribedMotion::Kind::displacement);
     bc.push_back(motion(model, "x_max", 0, 1.0));
   }
   // The law's dissipation in the bars of the weak plane.
