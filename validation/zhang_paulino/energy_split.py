@@ -51,11 +51,14 @@ RULE = "strong_jitter"
 # Two checks of the energy recomputed here from ε_max (the split is only as good as it):
 # - the broken bars' sum against broken_bars.csv's dissipated_energy (ldem's own formula, the same bars): the
 #   same numbers summed in another order, so 1e-9 relative; a wrong formula is off by tens of percent;
-# - every bar's sum against summary.json's fracture_law. Measured 4.6e-5 relative on a 0.05 mm member, not
-#   traced (the broken bars agree exactly, the bars at the notch and on the symmetry plane contribute
-#   nothing); 1e-3 still tells a wrong softening branch (≥ 10 % of the softened bars' part) from it.
+# - every bar's sum against summary.json's fracture_law, the same sum at the same state: 1e-9 relative too.
+# The state is the final one, t_N. The history ε_max stored with it (results.h5's /state and last snapshot)
+# is the committed one, the maximum over the positions x_0 … x_{N−1} at which forces were computed; the
+# ledger's last row measures the bars at x_N as well (docs/results_format.md). So the strain at x_N, from the
+# last snapshot's displacement, enters the history here; without it the sums differ by the last step's
+# softening, 5e-5–9e-5 of the total on the Zhang–Paulino members.
 BROKEN_TOLERANCE = 1e-9
-LEDGER_TOLERANCE = 1e-3
+LEDGER_TOLERANCE = 1e-9
 
 
 def dissipated_energy(ea, l0, eps_p, eps_u, eps_max):
@@ -85,8 +88,19 @@ def member_split(member_dir):
         notch = h["/bars/initially_broken"][:].astype(bool)
         eps_max = h["/state/max_strain"][:]
         broke = h["/state/break_time"][:] >= 0.0
+        last_time = float(h["/snapshots/time"][-1])
+        u = h["/snapshots/displacement"][-1].reshape(-1, 3)
     with open(os.path.join(member_dir, "summary.json")) as f:
         energy = json.load(f)["energy"]
+    if last_time != float(energy["time"]):
+        raise SystemExit(f"{member_dir}: the last snapshot is at t = {last_time:g} s, the ledger's last row at "
+                         f"{float(energy['time']):g} s; the split needs the final state's displacement")
+    # the history as the ledger's last row has it: ε_max and the strain at the final positions x_N (a mirror
+    # bar's two ends are one node, so its strain here is −1 and it keeps ε_max: should one soften in the last
+    # step, the check against fracture_law would say so)
+    xn = x + u
+    strain_now = np.linalg.norm(xn[conn[:, 1]] - xn[conn[:, 0]], axis=1) / l0 - 1.0
+    eps_max = np.maximum(eps_max, strain_now)
     # the ledger's fracture (work done on the bars minus what they store) and the law's account (Σ of the
     # bars' dissipated_energy(ε_max)); they differ by the scheme's numerical dissipation (docs/theory.md §6)
     ledger, law = float(energy["fracture"]), float(energy["fracture_law"])
