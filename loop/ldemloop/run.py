@@ -7,6 +7,7 @@ dispatches only on dataset.kind (through the registry kinds.KIND_MODULES) and on
 from __future__ import annotations
 
 import contextlib
+import copy
 import math
 import os
 import time
@@ -203,9 +204,9 @@ def _lch_nodes_in_bounds(problem) -> tuple:
     return node_of(min(values)), node_of(max(values))
 
 
-def _walk_anchors(problem, e, ctx, best, starts, tried):
-    """The anchored refit's search over its anchor: from the node of the best refit's l_ch, a refit anchored at each
-    neighbouring l_ch node (one grid step up and down, within the nodes the bounds reach) not fitted at yet; the
+def _walk_anchors(problem, e, ctx, best, starts, tried, search=None):
+    """The anchored refit's local search over its anchor: from the node of the best refit's l_ch, a refit anchored at
+    each neighbouring l_ch node (one grid step up and down, within the nodes the bounds reach) not fitted at yet; the
     walk moves to the lower objective (each with the increment at its own l_ch node, as _refit_anchored compares
     them) and stops where neither neighbour lowers it. Why: a refit is drawn to its anchor, where its increment is
     exact, and elsewhere rests on an increment at the wrong brittleness, so a refit anchored far from the truth
@@ -213,9 +214,9 @@ def _walk_anchors(problem, e, ctx, best, starts, tried):
     with a 2-module slot planted at f_t = 3 MPa, l_ch = 0.2 m, base fit 0.7·f_t: the refits anchored at the base
     fit's and the starting values' nodes, 0.40 and 0.32 m, ended at w = 2.0 modules, f_t = 2.26 MPa, calibration
     RMS 0.036, against the 1 % noise at the truth's own node; the walk: 0.25, 0.20 m, w = 2.04 modules, f_t =
-    3.00 MPa, RMS 0.010). It finds a local minimum of the objective over the nodes only (tests/loop/
-    test_anchored_refit.py, loop/README.md: a case it misses). A walk the budget stops keeps the best refit so far
-    (the one without the walk at worst). Returns (best refit, its anchor)."""
+    3.00 MPa, RMS 0.010). It finds a local minimum of the objective over the nodes only: _scan_anchors looks
+    further. A walk the budget stops keeps the best refit so far (the one without the walk at worst) and says so in
+    `search` (a dict, see _anchored_search). Returns (best refit, its anchor)."""
     lo, hi = _lch_nodes_in_bounds(problem)
     step = 10 ** LOG_LCH_STEP
     while True:
@@ -227,13 +228,163 @@ def _walk_anchors(problem, e, ctx, best, starts, tried):
                 continue
             try:
                 fa = _refit_anchored(problem, e, ctx, nb, [best[0]["theta"]] + list(starts), tried)
-            except budget_mod.BudgetExhausted:
+            except budget_mod.BudgetExhausted as x:
+                if search is not None:
+                    search.update(finished=False, stopped=f"walk at {nb:.4g} m: {x}")
                 return best
             if fa[0]["objective"] < (better or best)[0]["objective"]:
                 better = fa
         if better is None:
             return best
         best = better
+
+
+# The anchored refit's coarse scan (_scan_anchors): every ANCHOR_SCAN_STRIDE-th l_ch node of the bounds, counted
+# from the walk's node. The walk itself tried that node's neighbours, so with a stride of 2 every node of the bounds
+# is then a node fitted at or the neighbour of one, and the walk from the best scanned node reaches its neighbours.
+# A stride of 1 would fit at every node: the product grid's runs, what the anchored path exists to avoid.
+ANCHOR_SCAN_STRIDE = 2
+
+
+def _scan_nodes(node, lo, hi, stride=ANCHOR_SCAN_STRIDE) -> list:
+    """The scan's anchors: the l_ch nodes k·stride grid steps from `node` (k ≠ 0) within [lo, hi], coarse to fine:
+    the multiples of the largest power of 2 first (so that a scan the budget stops is still spread over the bounds),
+    at each level the nearer before the farther, the lower l_ch first."""
+    k_lo = math.ceil(round(math.log10(lo / node) / LOG_LCH_STEP, 6))
+    k_hi = math.floor(round(math.log10(hi / node) / LOG_LCH_STEP, 6))
+    ks = [k for k in range(k_lo, k_hi + 1) if k and k % stride == 0]
+
+    def level(k):   # the exponent of the largest power of 2 dividing k / stride
+        m = abs(k) // stride
+        return (m & -m).bit_length()
+    ks.sort(key=lambda k: (-level(k), abs(k), k))
+    return [node_of(node * 10 ** (k * LOG_LCH_STEP)) for k in ks]
+
+
+# How l_ch = E·G_f/f_t² follows each base parameter (the exponent), in the order in which one is chosen to carry it
+# (_refit_in_cell): G_f if it is fitted, else E, else f_t.
+_LCH_CARRIERS = (("fracture_energy", 1.0), ("young_modulus", 1.0), ("tensile_strength", -2.0))
+CELL_COORDINATE = "log10_lch_in_cell"
+
+
+def _refit_in_cell(problem, e, node, starts, tried):
+    """A refit anchored at `node` with its l_ch held in the node's cell (within half a grid step of it,
+    simulate.LOG_LCH_STEP), where the increment at the node is exact or nearly: the fit's coordinates are the other
+    parameters and log10(l_ch/node) in [−half, half], one base parameter (the first fitted of _LCH_CARRIERS) following
+    from them (clipped to its bounds). Its objective is then that of the node itself; a refit free to move its l_ch
+    goes where the increment, wrong away from its anchor, looks best. Returns (refit, node) as _refit_anchored does;
+    a plain anchored refit where no fitted parameter moves l_ch."""
+    free = {p.name: p for p in problem.material.free}
+    carrier = next(((free[k], k_exp) for k, k_exp in _LCH_CARRIERS if k in free), None)
+    tried.append(node)
+    if carrier is None:
+        return dict(problem.fit(e, starts=starts, anchor=node)), node
+    cp, exponent = carrier
+    half = 0.5 * LOG_LCH_STEP * (1 - 1e-6)      # (inside: node_of gives the cell's own node)
+    cell = effects_mod.Param(CELL_COORDINATE, "log10", -half, half, start=0.0)
+
+    def to_problem(th):
+        out = {k: v for k, v in th.items() if k != CELL_COORDINATE}
+        out.setdefault(cp.name, cp.start)
+        target = node * 10 ** th.get(CELL_COORDINATE, 0.0)
+        out[cp.name] = min(max(out[cp.name] * (target / problem.l_ch(out)) ** (1.0 / exponent), cp.lo), cp.hi)
+        return out
+
+    def to_view(th):
+        out = {k: v for k, v in th.items() if k != cp.name}
+        out[CELL_COORDINATE] = min(max(math.log10(problem.l_ch(th) / node), -half), half)
+        return out
+
+    view = copy.copy(problem)
+    view.parameters = lambda effect: [p for p in problem.parameters(effect) if p.name != cp.name] + [cell]
+    view.objective = lambda theta, effect, anchor=None, part="calibration": problem.objective(
+        to_problem(theta), effect, anchor, part)
+    f = view.fit(e, starts=[to_view(st) for st in starts], anchor=node)
+    return dict(f, theta=to_problem(f["theta"])), node
+
+
+def _scan_anchors(problem, e, ctx, best, starts, tried, search):
+    """The anchored refit's global search over its anchor, after the walk: at each node of _scan_nodes around the
+    walk's result not fitted at yet, a refit held in that node's l_ch cell (_refit_in_cell), from the given starts
+    (the effect switched off; not from the walk's result, which would draw the refit back to it); if one has a lower
+    objective than the walk's result (each with the increment at its own node, as _refit_anchored compares them),
+    the walk again from it. Why: the objective over the nodes can have a local minimum on a plateau between the
+    base fit's node and the truth's, where the walk stops; and a refit anchored at a node but free to move its l_ch
+    goes where the increment, wrong away from its anchor, looks best (tests/loop/test_anchored_refit.py --case
+    mixed_mode: a centred and an eccentric notched beam, `test` lattice, s_d = 0.707 planted, base fit 0.82·f_t at
+    the node 0.32 m. Free refits anchored at 0.25 and 0.16 m moved to 0.32 and 0.40 m, objectives 1.34e-3 and
+    2.19e-3 there, against 1.22e-3 at 0.32 m: the walk stopped there at s_d 1.05. Held in their cells: 1.22e-3 at
+    0.32 m, 1.21e-3 at 0.25 m, 1.03e-4, the noise's, at the truth's 0.20 m, 7.6e-4 at 0.16 m, 1.8e-3 at 0.13 m).
+    The walk's result is kept unless a scanned refit beats it, so where the walk already reached the best node the
+    candidate is unchanged (its runs are more). A scan the budget stops keeps the best refit so far and says so in
+    `search`. Returns (best refit, its anchor)."""
+    lo, hi = _lch_nodes_in_bounds(problem)
+    walked = best
+    for node in _scan_nodes(node_of(problem.l_ch(best[0]["theta"])), lo, hi):
+        if any(_same_node(node, t) for t in tried):
+            continue
+        try:
+            fa = _refit_in_cell(problem, e, node, list(starts), tried)
+        except budget_mod.BudgetExhausted as x:
+            search.update(finished=False, stopped=f"scan at {node:.4g} m: {x}")
+            return best
+        search["scanned"].append(node)
+        if fa[0]["objective"] < best[0]["objective"]:
+            best = fa
+    if best is not walked:
+        search["improved_by_scan"] = True
+        best = _walk_anchors(problem, e, ctx, best, starts, tried, search)
+    return best
+
+
+# The share of what a candidate's ledger has left after its walk that the scan (and a walk from its result) may
+# spend. The rest stays for the parts after the candidates, which get only what the candidates left (the selected
+# candidate's check on a finer lattice among them: without it the selection is blocked, selection.lattice_error_blocks);
+# a scan over a wide l_ch range (two decades: ten nodes) would otherwise take a candidate's whole share every time.
+ANCHOR_SCAN_SHARE = 0.5
+
+
+def _spending_at_most(meter, share):
+    """A context in which the thread's ledger (budget.Meter.current) may spend at most `share` of what it has left;
+    a run beyond it raises BudgetExhausted there. Outside it the ledger is as it was (its allowance, and `refused`
+    where only the smaller allowance refused a run: the candidate itself was not stopped)."""
+    led = meter.current() if meter is not None else None
+    if led is None:
+        return contextlib.nullcontext()
+
+    @contextlib.contextmanager
+    def limited():
+        full, refused = led.allowance_s, led.refused
+        led.allowance_s = led.spent_s + share * max(0.0, full - led.spent_s)
+        try:
+            yield
+        finally:
+            led.allowance_s, led.refused = full, refused
+    return limited()
+
+
+def _anchored_search(problem, e, ctx, first, starts, scan_limit=contextlib.nullcontext):
+    """The candidate's refit on the anchored path: a refit at each first anchor (first: [(node, its starts)], the
+    lower objective kept), the walk from it (_walk_anchors), the coarse scan and a walk from the scan's best if it is
+    lower (_scan_anchors). starts: those of the walk and the scan (the base fit, the effect switched off). Returns
+    (refit, its anchor, search) with search = {"anchors": the nodes fitted at, in order; "scanned": the scan's;
+    "improved_by_scan"; "finished": False with "stopped" where the budget stopped the walk or the scan (the best
+    refit so far is kept)}; a budget exhausted at the first anchors is raised (the candidate is not finished).
+    scan_limit(): the context the scan runs in (_spending_at_most: its share of the budget)."""
+    tried, seen, f = [], [], None
+    for a0, st0 in first:
+        if any(_same_node(a0, t) for t in seen):
+            continue
+        seen.append(a0)
+        fa = _refit_anchored(problem, e, ctx, a0, st0, tried)
+        if f is None or fa[0]["objective"] < f[0]["objective"]:
+            f = fa
+    search = {"anchors": tried, "scanned": [], "improved_by_scan": False, "finished": True}
+    f = _walk_anchors(problem, e, ctx, f, starts, tried, search)
+    if search["finished"]:
+        with scan_limit():
+            f = _scan_anchors(problem, e, ctx, f, starts, tried, search)
+    return f[0], f[1], search
 
 
 def _evaluate(problem: Problem, theta: dict, effect, anchor=None):
@@ -626,23 +777,21 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
             # anchors: the base fit's node and the node of the dataset's starting values (a strong effect can
             # pull the base fit's l_ch far from the truth, and the increment is then computed at the wrong
             # brittleness); each refit starts with the effect switched off; the lower calibration objective
-            # is kept; then the walk over anchors from the best one's node (_walk_anchors).
-            f, anchor = None, None
+            # is kept; then the walk over anchors from the best one's node and a coarse scan of the bounds' nodes
+            # (_anchored_search).
+            f, anchor, search = None, None, None
             if exact:   # exact curves: one refit from both starting points, no anchor
                 f = problem.fit(e, starts=[{**base["theta"], **e.neutral(ctx)}, {**start_free, **e.neutral(ctx)}]
                                 + list(extra_starts))
             else:
-                tried, first = [], []
-                for a0, st0 in ((node_of(base_lch), base["theta"]), (node_of(start_lch), start_free)):
-                    if any(_same_node(a0, t) for t in first):
-                        continue
-                    first.append(a0)
-                    fa, aa = _refit_anchored(problem, e, ctx, a0, [{**st0, **e.neutral(ctx)}] + list(extra_starts),
-                                             tried)
-                    if f is None or fa["objective"] < f["objective"]:
-                        f, anchor = fa, aa
-                f, anchor = _walk_anchors(problem, e, ctx, (f, anchor), [{**base["theta"], **e.neutral(ctx)}]
-                                          + list(extra_starts), tried)
+                first = [(node_of(lch), [{**st0, **e.neutral(ctx)}] + list(extra_starts))
+                         for lch, st0 in ((base_lch, base["theta"]), (start_lch, start_free))]
+                f, anchor, search = _anchored_search(problem, e, ctx, first,
+                                                     [{**base["theta"], **e.neutral(ctx)}] + list(extra_starts),
+                                                     lambda: _spending_at_most(meter, ANCHOR_SCAN_SHARE))
+                if not search["finished"]:
+                    log(f"  {e.name}: the anchored search stopped by the budget ({search['stopped']}): the best refit "
+                        "so far kept")
         except FeatureMissing as fm:
             return {"name": e.name, "available": False, "signature": e.signature,
                     "reason": f"this ldem binary lacks the feature: {fm}"}
@@ -656,6 +805,7 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
                 "base_parameters": {p.name: f["theta"][p.name] for p in mp.free}, "_theta": f["theta"],
                 "rms_calibration": ev["rms_calibration"], "rms_held_out": ev["rms_held_out"],
                 "rms_whole": ev["rms_whole"], "lch_over_base_lch": problem.l_ch(f["theta"]) / base_lch, "anchor_lch": anchor,
+                "anchor_search": search,
                 "score": selection.score(ev[f"rms_{score_part}"], k),
                 "structured": ev["structured"], "evaluations": f["evaluations"], "_eval": ev, "_effect": e}
 

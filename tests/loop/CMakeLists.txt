@@ -211,13 +211,23 @@ set_tests_properties(loop/first_drop PROPERTIES LABELS quick TIMEOUT 60)
 add_test(NAME loop/path_only COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_path_only.py $<TARGET_FILE:ldem>)
 set_tests_properties(loop/path_only PROPERTIES LABELS slow TIMEOUT 120)
 
-# The anchored refit (run._refit_anchored and its walk over anchors, the candidates' path where runs are costly)
-# imposed on the `test` lattice (run_loop candidate_curves="anchored"): a 2-module slot planted in a notched beam
-# whose base fit lands two l_ch nodes from the truth recovered (f_t within 2 %, w within 0.25 module, score below 0.8x
-# the base's), a zero-width dataset none selected (32 runs, ~11 s of CPU).
+# The anchored refit (run._refit_anchored, its walk and its scan over anchors, the candidates' path where runs are
+# costly) imposed on the `test` lattice (run_loop candidate_curves="anchored"): a 2-module slot planted in a notched
+# beam whose base fit lands two l_ch nodes from the truth recovered (f_t within 2 %, w within 0.25 module, score below
+# 0.8x the base's), a zero-width dataset none selected (34 runs, ~11 s of CPU).
 add_test(NAME loop/anchored_refit
          COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_anchored_refit.py $<TARGET_FILE:ldem>)
 set_tests_properties(loop/anchored_refit PROPERTIES LABELS slow TIMEOUT 300)
+# The same path on the mixed_mode pair (a centred and an eccentric notched beam, s_d = 0.707 planted) whose base fit
+# lands three l_ch nodes from the truth, past a plateau of the objective over the nodes where the walk alone stops:
+# selected with s_d within 0.1 through the scan of anchors; the beams without it none selected (63 runs, ~17 s of CPU).
+add_test(NAME loop/anchored_refit_mixed_mode
+         COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_anchored_refit.py $<TARGET_FILE:ldem> --case mixed_mode)
+set_tests_properties(loop/anchored_refit_mixed_mode PROPERTIES LABELS slow TIMEOUT 300)
+# The search over anchors itself (run._anchored_search: walk, scan, the scan's order and its share of the budget) on a
+# constructed problem whose objective per node is the mixed_mode pair's (no simulation, < 1 s).
+add_test(NAME loop/anchor_search COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_anchor_search.py)
+set_tests_properties(loop/anchor_search PROPERTIES LABELS quick TIMEOUT 60)
 
 # Every test of this folder imports the package ldemloop (loop/) through the environment (tests/CMakeLists.txt).
 get_property(loop_tests DIRECTORY PROPERTY TESTS)
