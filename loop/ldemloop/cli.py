@@ -5,6 +5,7 @@
                                  [--resolution auto|test|coarse|normal] [--budget MINUTES]
                                  [--cache DIR] [--effects a,b] [--event-steps] [--no-lattice-error]
                                  [--scheduler ADDRESS] [--forward] [--bootstrap DRAWS]
+                                 [--candidate-curves auto|exact|anchored]
 
 Exit status: 0 success; 2 a bad dataset or one the loop cannot simulate (the message names the file, key,
 value, or the kind and what is supported); 1 a failed simulation (with the tail of ldem's stderr).
@@ -52,6 +53,11 @@ def main(argv=None) -> int:
                     help="block-bootstrap draws of the calibration points: how often each effect is selected, the "
                          "parameters' intervals, a selection chosen in fewer than 80 %% of the draws is tentative "
                          "(uncertainty.py; default 0: none)")
+    ap.add_argument("--candidate-curves", choices=("auto", "exact", "anchored"), default="auto",
+                    help="how the candidates' curves are made: exact (runs on the product grid of l_ch and the "
+                         "effect's parameters), anchored (the effect as an increment at l_ch nodes, searched over "
+                         "them: run._anchored_search), auto (default: exact where the base fit's runs took under "
+                         "run.EXACT_RUN_S s of CPU each, else anchored)")
     a = ap.parse_args(argv)
     try:
         if a.budget is not None and not a.budget > 0:
@@ -67,7 +73,7 @@ def main(argv=None) -> int:
         run_loop(a.dataset, a.ldem, a.out, a.jobs, a.resolution, a.cache,
                  only_effects=a.effects.split(",") if a.effects else None, budget_min=a.budget,
                  event_steps=a.event_steps, lattice_error=a.lattice_error, bootstrap_draws=a.bootstrap,
-                 forward_selection=a.forward)
+                 forward_selection=a.forward, candidate_curves=a.candidate_curves)
     except (DatasetError, UnsupportedError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

@@ -605,8 +605,12 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
     refits up to three models of two or three effects on the union of their grids (a wedge-splitting trial with a
     softening kink planted made 934 runs with it, 184 without: validation/loop_blind/README.md).
     candidate_curves: "exact" or "anchored" imposes how the candidates' curves are made (the tests of each path on a
-    cheap lattice); None: by the base fit's run time (EXACT_RUN_S)."""
+    cheap lattice; the command line's --candidate-curves); None or "auto": by the base fit's run time (EXACT_RUN_S)."""
     t0 = time.time()
+    if candidate_curves == "auto":
+        candidate_curves = None
+    if candidate_curves not in (None, "exact", "anchored"):
+        raise ValueError(f"candidate_curves = {candidate_curves!r}: give \"auto\" (or None), \"exact\" or \"anchored\"")
     if budget_min is None and resolution == "auto":
         budget_min = budget_mod.DEFAULT_BUDGET_MIN
     ds = dataset_dir if isinstance(dataset_dir, Dataset) else load_dataset(dataset_dir)
@@ -735,8 +739,6 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
     runs_ok = [r["cpu_s"] for r in runner.used[runs_before_base:] if r.get("status") == "ok" and "cpu_s" in r]
     exact = bool(runs_ok) and float(np.mean(runs_ok)) < EXACT_RUN_S
     if candidate_curves is not None:
-        if candidate_curves not in ("exact", "anchored"):
-            raise ValueError(f"candidate_curves = {candidate_curves!r}: give \"exact\", \"anchored\" or None")
         exact = candidate_curves == "exact"
     if candidate_curves is not None:
         log(f"  candidates with {candidate_curves} curves (imposed by the caller)")

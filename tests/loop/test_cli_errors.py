@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """The loop's command line refuses what it cannot do, with exit status 2 and a message that names it:
-a kind with no builder (names the kind and the supported kinds), a malformed dataset (the DatasetError text).
+a kind with no builder (names the kind and the supported kinds), a malformed dataset (the DatasetError text), a bad
+--candidate-curves (the option, the value and the choices; a good value is taken: the dataset's error follows).
 
     /usr/bin/python3 tests/loop/test_cli_errors.py LDEM
 """
@@ -19,9 +20,10 @@ MEASURED = os.path.join(ROOT, "validation", "measured")
 failed = 0
 
 
-def run(dataset, ldem):
+def run(dataset, ldem, *options):
     out = tempfile.mkdtemp(prefix="ldem_loop_cli_")
-    p = subprocess.run([sys.executable, LOOP, dataset, "--ldem", ldem, "--out", out], capture_output=True, text=True)
+    p = subprocess.run([sys.executable, LOOP, dataset, "--ldem", ldem, "--out", out, *options], capture_output=True,
+                       text=True)
     shutil.rmtree(out, ignore_errors=True)
     return p.returncode, p.stderr
 
@@ -54,6 +56,16 @@ open(os.path.join(bad, "experiment.toml"), "w").write(text)
 rc, err = run(bad, ldem)
 check("malformed dataset: exit 2 with the DatasetError naming file and key",
       rc == 2 and err.startswith("error: experiment.toml: specimens.half_notched.notch_dept"), (rc, err))
+# --candidate-curves: a bad value refused before anything runs, naming the option, the value and the choices; each
+# good value accepted (the loader's error on the malformed dataset then comes)
+rc, err = run(bad, ldem, "--candidate-curves", "sometimes")
+check("--candidate-curves sometimes: exit 2 naming the option, the value and the choices",
+      rc == 2 and "argument --candidate-curves: invalid choice: 'sometimes'" in err
+      and "'auto', 'exact', 'anchored'" in err, (rc, err))
+for value in ("auto", "exact", "anchored"):
+    rc, err = run(bad, ldem, "--candidate-curves", value)
+    check(f"--candidate-curves {value}: accepted (the dataset's error follows)",
+          rc == 2 and err.startswith("error: experiment.toml: specimens.half_notched.notch_dept"), (rc, err))
 # the same through the C++ command line: `ldem loop` execs this script with the binary as simulator
 out = tempfile.mkdtemp(prefix="ldem_loop_cli_")
 p = subprocess.run([ldem, "loop", bad, "--out", out], capture_output=True, text=True)
@@ -65,5 +77,5 @@ p = subprocess.run([ldem, "loop", os.path.join(tmp, "no_such_dataset"), "--out",
 check("ldem loop: exit 2 for a missing folder", p.returncode == 2 and "error:" in p.stderr,
       (p.returncode, p.stderr))
 shutil.rmtree(out, ignore_errors=True)
-print(f"{4 - failed} passed, {failed} failed")
+print(f"{8 - failed} passed, {failed} failed")
 sys.exit(1 if failed else 0)
