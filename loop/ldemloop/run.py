@@ -363,14 +363,24 @@ def _spending_at_most(meter, share):
     return limited()
 
 
-def _anchored_search(problem, e, ctx, first, starts, scan_limit=contextlib.nullcontext):
+def _enters_by_increment(e, ctx) -> bool:
+    """Whether the effect changes the simulated case (shape keys: an increment at an anchor node); one acting through
+    the material or the gauges alone (compliance, size_effect, support_friction, ...) gives the same curves at every
+    anchor, and a scan of anchors would only add base runs at the nodes scanned."""
+    p = {q.name: q.start if q.start is not None else q.lo for q in e.params(ctx)}
+    p.update(e.neutral(ctx))
+    return bool(e.shape(p, ctx))
+
+
+def _anchored_search(problem, e, ctx, first, starts, scan_limit=contextlib.nullcontext, scan=True):
     """The candidate's refit on the anchored path: a refit at each first anchor (first: [(node, its starts)], the
     lower objective kept), the walk from it (_walk_anchors), the coarse scan and a walk from the scan's best if it is
     lower (_scan_anchors). starts: those of the walk and the scan (the base fit, the effect switched off). Returns
     (refit, its anchor, search) with search = {"anchors": the nodes fitted at, in order; "scanned": the scan's;
     "improved_by_scan"; "finished": False with "stopped" where the budget stopped the walk or the scan (the best
     refit so far is kept)}; a budget exhausted at the first anchors is raised (the candidate is not finished).
-    scan_limit(): the context the scan runs in (_spending_at_most: its share of the budget)."""
+    scan_limit(): the context the scan runs in (_spending_at_most: its share of the budget); scan False: no scan
+    (an effect that does not enter by an increment, _enters_by_increment)."""
     tried, seen, f = [], [], None
     for a0, st0 in first:
         if any(_same_node(a0, t) for t in seen):
@@ -381,7 +391,9 @@ def _anchored_search(problem, e, ctx, first, starts, scan_limit=contextlib.nullc
             f = fa
     search = {"anchors": tried, "scanned": [], "improved_by_scan": False, "finished": True}
     f = _walk_anchors(problem, e, ctx, f, starts, tried, search)
-    if search["finished"]:
+    if not scan:
+        search["scan"] = "none: the effect does not change the simulated case, its curves are the same at every anchor"
+    elif search["finished"]:
         with scan_limit():
             f = _scan_anchors(problem, e, ctx, f, starts, tried, search)
     return f[0], f[1], search
@@ -790,7 +802,8 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
                          for lch, st0 in ((base_lch, base["theta"]), (start_lch, start_free))]
                 f, anchor, search = _anchored_search(problem, e, ctx, first,
                                                      [{**base["theta"], **e.neutral(ctx)}] + list(extra_starts),
-                                                     lambda: _spending_at_most(meter, ANCHOR_SCAN_SHARE))
+                                                     lambda: _spending_at_most(meter, ANCHOR_SCAN_SHARE),
+                                                     scan=_enters_by_increment(e, ctx))
                 if not search["finished"]:
                     log(f"  {e.name}: the anchored search stopped by the budget ({search['stopped']}): the best refit "
                         "so far kept")

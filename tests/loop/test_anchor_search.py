@@ -13,6 +13,8 @@ lower towards the truth's node 0.20 m (8.3e-4 at 0.16 m, 1.1e-4 at 0.20 m). Chec
   - where the walk already reached the best node, the search returns the walk's refit itself (a candidate is unchanged
     by the scan, which only adds refits);
   - a scan the budget stops keeps the walk's refit and says so (search["finished"], "stopped");
+  - an effect that does not change the simulated case (compliance, size_effect, ...: the same curves at every
+    anchor) is not scanned (run._enters_by_increment);
   - the scan's order over a wide range: coarse to fine, every second node of the bounds and no other;
   - the scan's share of the budget (run._spending_at_most): a run beyond ANCHOR_SCAN_SHARE of what the ledger had
     left is refused inside, and outside the ledger is as before (allowance, not refused).
@@ -22,7 +24,7 @@ import math
 import sys
 from types import SimpleNamespace
 
-from ldemloop import budget, run
+from ldemloop import budget, effects, run
 from ldemloop.simulate import LOG_LCH_STEP
 
 from checks import check, summary  # noqa: E402 (the shared pass/fail count)
@@ -67,10 +69,10 @@ MEASURED = {-10: 1.26e-3, -9: 1.27e-3, -8: 8.3e-4, -7: 1.1e-4, -6: 1.28e-3, -5: 
 OFF = 2.1e-3          # the base model (effect switched off) at its node
 
 
-def search(profile, budget_fits=None):
+def search(profile, budget_fits=None, scan=True):
     p = NodeProblem(profile, OFF, budget_fits)
     start = {"lch": node(-5), "off": True}
-    return p, run._anchored_search(p, None, None, [(node(-5), [start]), (node(-5), [start])], [start])
+    return p, run._anchored_search(p, None, None, [(node(-5), [start]), (node(-5), [start])], [start], scan=scan)
 
 
 p = NodeProblem(MEASURED, OFF)
@@ -101,6 +103,12 @@ check("where the walk reached the best node the search returns the walk's refit 
 p, (f, anchor, rec) = search(MEASURED, budget_fits=3)
 check("a scan the budget stops keeps the walk's refit and says so", index(anchor) == -5 and f["objective"] == 1.26e-3
       and not rec["finished"] and rec["stopped"].startswith("scan at") and rec["scanned"] == [], (anchor, f, rec))
+
+p, (f, anchor, rec) = search(MEASURED, scan=False)
+check("no scan for an effect that does not change the simulated case (the walk's refit, no scanned node)",
+      index(anchor) == -5 and rec["scanned"] == [] and "none" in rec.get("scan", "")
+      and run._enters_by_increment(effects.SofteningShape(), None)
+      and not run._enters_by_increment(effects.Effect(), None), (anchor, rec))
 
 lo, hi, centre = node(-20), node(20), node(0)
 order = [index(n) for n in run._scan_nodes(centre, lo, hi)]
