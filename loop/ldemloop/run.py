@@ -271,15 +271,16 @@ def _refit_in_cell(problem, e, node, starts, tried):
     """A refit anchored at `node` with its l_ch held in the node's cell (within half a grid step of it,
     simulate.LOG_LCH_STEP), where the increment at the node is exact or nearly: the fit's coordinates are the other
     parameters and log10(l_ch/node) in [−half, half], one base parameter (the first fitted of _LCH_CARRIERS) following
-    from them (clipped to its bounds). Its objective is then that of the node itself; a refit free to move its l_ch
-    goes where the increment, wrong away from its anchor, looks best. Returns (refit, node) as _refit_anchored does;
-    a plain anchored refit where no fitted parameter moves l_ch."""
+    from them; where its bounds stop it, the next fitted one of _LCH_CARRIERS takes the rest (each clipped to its
+    bounds). Its objective is then that of the node itself; a refit free to move its l_ch goes where the increment,
+    wrong away from its anchor, looks best. Returns (refit, node) as _refit_anchored does; a plain anchored refit
+    where no fitted parameter moves l_ch."""
     free = {p.name: p for p in problem.material.free}
-    carrier = next(((free[k], k_exp) for k, k_exp in _LCH_CARRIERS if k in free), None)
+    carriers = [(free[k], k_exp) for k, k_exp in _LCH_CARRIERS if k in free]
     tried.append(node)
-    if carrier is None:
+    if not carriers:
         return dict(problem.fit(e, starts=starts, anchor=node)), node
-    cp, exponent = carrier
+    cp = carriers[0][0]
     half = 0.5 * LOG_LCH_STEP * (1 - 1e-6)      # (inside: node_of gives the cell's own node)
     cell = effects_mod.Param(CELL_COORDINATE, "log10", -half, half, start=0.0)
 
@@ -287,7 +288,11 @@ def _refit_in_cell(problem, e, node, starts, tried):
         out = {k: v for k, v in th.items() if k != CELL_COORDINATE}
         out.setdefault(cp.name, cp.start)
         target = node * 10 ** th.get(CELL_COORDINATE, 0.0)
-        out[cp.name] = min(max(out[cp.name] * (target / problem.l_ch(out)) ** (1.0 / exponent), cp.lo), cp.hi)
+        for p, exponent in carriers:
+            ratio = target / problem.l_ch(out)
+            if abs(math.log(ratio)) < 1e-12:
+                break
+            out[p.name] = min(max(out[p.name] * ratio ** (1.0 / exponent), p.lo), p.hi)
         return out
 
     def to_view(th):

@@ -15,6 +15,7 @@ lower towards the truth's node 0.20 m (8.3e-4 at 0.16 m, 1.1e-4 at 0.20 m). Chec
   - a scan the budget stops keeps the walk's refit and says so (search["finished"], "stopped");
   - an effect that does not change the simulated case (compliance, size_effect, ...: the same curves at every
     anchor) is not scanned (run._enters_by_increment);
+  - a refit held in its node's cell (run._refit_in_cell) evaluates only points whose l_ch lies in the cell;
   - the scan's order over a wide range: coarse to fine, every second node of the bounds and no other;
   - the scan's share of the budget (run._spending_at_most): a run beyond ANCHOR_SCAN_SHARE of what the ledger had
     left is refused inside, and outside the ledger is as before (allowance, not refused).
@@ -109,6 +110,46 @@ check("no scan for an effect that does not change the simulated case (the walk's
       index(anchor) == -5 and rec["scanned"] == [] and "none" in rec.get("scan", "")
       and run._enters_by_increment(effects.SofteningShape(), None)
       and not run._enters_by_increment(effects.Effect(), None), (anchor, rec))
+
+class CellProblem:
+    """E, f_t and G_f fitted: objective() records the l_ch of every point a fit evaluates; fit() evaluates its starts
+    and the corners of the unit cube of its parameters (as the differential evolution may) and returns the lowest."""
+
+    def __init__(self):
+        self.material = SimpleNamespace(free=[effects.Param("young_modulus", "Pa", 1e10, 5e10, log=True, start=3e10),
+                                              effects.Param("tensile_strength", "Pa", 1e6, 5e6, log=True, start=3e6),
+                                              effects.Param("fracture_energy", "J/m2", 30, 300, log=True, start=100)])
+        self.seen = []
+
+    def l_ch(self, th):
+        return th["young_modulus"] * th["fracture_energy"] / th["tensile_strength"] ** 2
+
+    def parameters(self, effect):
+        return list(self.material.free)
+
+    def objective(self, theta, effect, anchor=None, part="calibration"):
+        self.seen.append((self.l_ch(theta), anchor, dict(theta)))
+        return abs(math.log(theta["tensile_strength"] / 2.5e6))
+
+    def fit(self, effect, starts=None, anchor=None):
+        params = self.parameters(effect)
+        points = list(starts) + [{p.name: p.from_unit(c >> i & 1) for i, p in enumerate(params)}
+                                 for c in range(2 ** len(params))]
+        best = min(points, key=lambda th: self.objective(th, effect, anchor))
+        return {"theta": best, "objective": self.objective(best, effect, anchor), "evaluations": len(points)}
+
+
+cp = CellProblem()
+cell_node = node(-6)          # 0.25 m; the starting values' l_ch is 0.33 m, outside its cell
+refit, at = run._refit_in_cell(cp, None, cell_node, [{"young_modulus": 3e10, "tensile_strength": 3e6,
+                                                       "fracture_energy": 100}], [])
+inside = all(abs(math.log10(lch / cell_node)) <= 0.05 and a == cell_node for lch, a, _ in cp.seen)
+start_point = next(th for _, _, th in cp.seen if th["young_modulus"] == 3e10)
+check("a refit held in its node's cell: every point it evaluates has its l_ch within half a grid step of the node "
+      "(where G_f's bounds stop it, E and f_t take the rest), anchored there; the result in the problem's parameters",
+      inside and at == cell_node and set(refit["theta"]) == {"young_modulus", "tensile_strength", "fracture_energy"}
+      and abs(math.log10(cp.l_ch(refit["theta"]) / cell_node)) <= 0.05
+      and start_point["tensile_strength"] == 3e6 and start_point["fracture_energy"] != 100, (cp.seen, refit))
 
 lo, hi, centre = node(-20), node(20), node(0)
 order = [index(n) for n in run._scan_nodes(centre, lo, hi)]
