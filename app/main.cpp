@@ -4,7 +4,8 @@
 //   ldem info [CASE.toml] [--set key=value ...]
 //   ldem export-lammps CASE.toml OUT.data [--set key=value ...]
 //   ldem loop DATASET_DIR [--out DIR] [--jobs N] [--resolution auto|test|coarse|normal]
-//             [--budget MINUTES] [--effects a,b] [--scheduler ADDRESS]
+//             [--budget MINUTES] [--effects a,b] [--candidate-curves auto|exact|anchored]
+//             [--scheduler ADDRESS]
 //   ldem ensemble CASE.toml --n N --perturb SPEC [--out DIR] [--jobs N] [--scheduler ADDRESS] ...
 //
 // `loop` confronts the model with a measured dataset (validation/measured/FORMAT.md): it runs
@@ -205,6 +206,11 @@ int main(int argc, char** argv) {
   loop->add_flag("--event-steps", loop_event_steps,
                  "Quasi-static runs in event steps (curves independent of the increment; 10-30x "
                  "slower)");
+  std::string loop_candidate_curves = "auto";
+  loop->add_option("--candidate-curves", loop_candidate_curves,
+                   "How candidates' curves are made: auto (exact when a run costs under 0.5 CPU-s, "
+                   "else anchored), exact, anchored (loop/README.md)")
+      ->check(CLI::IsMember({"auto", "exact", "anchored"}));
   std::string loop_scheduler;
   loop->add_option("--scheduler", loop_scheduler,
                    "Run the simulations on the Dask distributed cluster at ADDRESS "
@@ -272,6 +278,10 @@ int main(int argc, char** argv) {
         args.push_back(fmt::format("{}", loop_budget));
       }
       if (loop_event_steps) args.push_back("--event-steps");
+      if (loop_candidate_curves != "auto") {
+        args.push_back("--candidate-curves");
+        args.push_back(loop_candidate_curves);
+      }
       if (!loop_effects.empty()) {
         args.push_back("--effects");
         args.push_back(loop_effects);

@@ -71,6 +71,12 @@ out = tempfile.mkdtemp(prefix="ldem_loop_cli_")
 p = subprocess.run([ldem, "loop", bad, "--out", out], capture_output=True, text=True)
 check("ldem loop: exit 2 naming the malformed key", p.returncode == 2 and "notch_dept" in p.stderr,
       (p.returncode, p.stderr))
+p = subprocess.run([ldem, "loop", bad, "--out", out, "--candidate-curves", "sometimes"], capture_output=True, text=True)
+check("ldem loop --candidate-curves sometimes: exit 2 naming the option and the value",
+      p.returncode == 2 and "--candidate-curves" in p.stderr and "sometimes" in p.stderr, (p.returncode, p.stderr))
+p = subprocess.run([ldem, "loop", bad, "--out", out, "--candidate-curves", "anchored"], capture_output=True, text=True)
+check("ldem loop --candidate-curves anchored: accepted (the dataset's error follows)",
+      p.returncode == 2 and "notch_dept" in p.stderr, (p.returncode, p.stderr))
 shutil.rmtree(tmp, ignore_errors=True)
 p = subprocess.run([ldem, "loop", os.path.join(tmp, "no_such_dataset"), "--out", out],
                    capture_output=True, text=True)
