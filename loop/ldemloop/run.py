@@ -761,6 +761,10 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
         log(f"  candidates with {candidate_curves} curves (imposed by the caller)")
     elif exact:
         log(f"  candidates with exact curves (mean run {np.mean(runs_ok):.2f} s CPU < {EXACT_RUN_S} s)")
+    elif runs_ok:
+        log(f"  candidates with anchored curves (mean run {np.mean(runs_ok):.2f} s CPU >= {EXACT_RUN_S} s)")
+    else:
+        log("  candidates with anchored curves (no base run finished to time)")
     start_free = {p.name: p.start for p in mp.free}
     start_lch = problem.l_ch(start_free)
     chosen = [e for e in effects_mod.EFFECTS if only_effects is None or e.name in only_effects]
