@@ -17,4 +17,10 @@ struct CriticalStep {
 CriticalStep critical_time_step(const Network& net, double damping, int max_iterations = 2000,
                                 double tolerance = 1e-8);
 
+enum class LaneSet;  // solver/lanes.hpp
+// critical_time_step with the product's lane width given rather than lane_set()'s, for the tests
+// that hold every width to the serial iteration: the result's bits do not depend on it.
+CriticalStep critical_time_step(const Network& net, double damping, int max_iterations,
+                                double tolerance, LaneSet lanes);
+
 }  // namespace ldem
