@@ -30,11 +30,11 @@ constexpr double kBuildBytesPerBar = 2 * sizeof(std::size_t) + kDouble + kIndex 
 constexpr double kBuildBytesPerNode = 2 * sizeof(std::size_t);
 constexpr double kBuildBytesPerCorner = kIndex;
 constexpr double kBuildBytesPerModule = kIndex + 1;
-// solver/time_step.cpp: k_, ux_, uy_, uz_ per bar; first_slab_ (std::uint32_t), y_ (3 doubles),
-// inv_sqrt_m, v and w (3 doubles each) per node; solver/simulation.cpp: the owner map (3
-// std::int32_t per node).
+// solver/time_step.cpp: bar_ (4 doubles: direction and EA/L0) per bar; first_slab_
+// (std::uint32_t), y_ and w_ (4 doubles each), inv_sqrt_m and v (3 doubles) per node;
+// solver/simulation.cpp: the owner map (3 std::int32_t per node).
 constexpr double kCriticalStepBytesPerBar = 4 * kDouble;
-constexpr double kCriticalStepBytesPerNode = kIndex + 3 * kDouble + kDouble + 6 * kDouble + 3 * 4;
+constexpr double kCriticalStepBytesPerNode = kIndex + 8 * kDouble + kDouble + 3 * kDouble + 3 * 4;
 // io/results_writer.cpp (create): xyz per node; ends (2 std::uint32_t), kind, initially_broken per
 // bar.
 constexpr double kResultsFileBytesPerBar = 2 * kIndex + 2;

@@ -152,24 +152,43 @@ class OrderedProduct {
     parallel_ = true;
   }
 
-  // w = A·v, returned as (w_x, w_y, w_z, unused) per node: entry 3i + d of w is [4i + d].
-  const double* apply(const std::vector<double>& v) {
-    const Bars& bars = net_.bars;
-    const std::size_t n = net_.nodes.size();
-    // y = M^{-1/2}·v: the same products v_i·s_node the serial loop forms at each bar end.
+  // v as the next product's input: y = M^{-1/2}·v (the same products v_i·s_node the serial loop
+  // forms at each bar end) and w = 0.
+  void set_input(const std::vector<double>& v) {
     double* const y = y_.data();
-    double* const wp = w_.data();
     const double* const vp = v.data();
     const double* const s = inv_sqrt_m_.data();
+    const std::size_t n = net_.nodes.size();
+#pragma omp parallel for schedule(static) if (parallel_)
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t d = 0; d < 3; ++d) y[4 * i + d] = vp[3 * i + d] * s[i];
+      clear_entry(i);
+    }
+  }
+  // v = w·scale (w the last product, entry 3i + d at [4i + d]), then set_input(v), in one pass.
+  void scale_into_input(double scale, std::vector<double>& v) {
+    double* const y = y_.data();
+    const double* const wp = w_.data();
+    double* const vp = v.data();
+    const double* const s = inv_sqrt_m_.data();
+    const std::size_t n = net_.nodes.size();
 #pragma omp parallel for schedule(static) if (parallel_)
     for (std::size_t i = 0; i < n; ++i) {
       for (std::size_t d = 0; d < 3; ++d) {
-        wp[4 * i + d] = 0.0;
+        vp[3 * i + d] = wp[4 * i + d] * scale;
         y[4 * i + d] = vp[3 * i + d] * s[i];
       }
-      wp[4 * i + 3] = 0.0;
-      y[4 * i + 3] = 0.0;
+      clear_entry(i);
     }
+  }
+
+  // w = A·v for the v of the last set_input or scale_into_input, returned as (w_x, w_y, w_z,
+  // unused) per node: entry 3i + d of w is [4i + d].
+  const double* apply(const std::vector<double>& v) {
+    const Bars& bars = net_.bars;
+    double* const wp = w_.data();
+    const double* const vp = v.data();
+    const double* const s = inv_sqrt_m_.data();
     // A mirror bar is a spring of stiffness EA/L0 from its node's normal component to the plane.
     for (std::size_t b = first_mirror_; b < bars.size(); ++b) {
       const std::size_t node = bars.node_a[b], axis = net_.mirror_axis[b - first_mirror_];
@@ -214,6 +233,11 @@ class OrderedProduct {
   }
 
  private:
+  void clear_entry(std::size_t i) {
+    y_.data()[4 * i + 3] = 0.0;
+    for (std::size_t d = 0; d < 4; ++d) w_.data()[4 * i + d] = 0.0;
+  }
+
   void all_terms(std::size_t begin, std::size_t end) {
     const ProductInputs p{net_.bars.node_a.data(), net_.bars.node_b.data(), bar_.data(), y_.data(),
                           inv_sqrt_m_.data()};
@@ -309,6 +333,7 @@ CriticalStep critical_time_step(const Network& net, double damping, int max_iter
   for (std::size_t i = 0; i < 3 * n; ++i) v[i] *= inv0;
   CriticalStep out;
   double lambda = 0.0;
+  product.set_input(v);
   for (int it = 1; it <= max_iterations; ++it) {
     const double* const w = product.apply(v);  // entry 3i + d at [4i + d]
     // Rayleigh quotient vᵀAv (v normalised) and |Av|², two independent chains in one pass.
@@ -319,12 +344,8 @@ CriticalStep critical_time_step(const Network& net, double damping, int max_iter
         norm2 += w[4 * i + d] * w[4 * i + d];
       }
     }
-    // The next v is Av normalised.
-    const double inv = 1.0 / std::sqrt(norm2);
-#pragma omp parallel for schedule(static) if (parallel)
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t d = 0; d < 3; ++d) v[3 * i + d] = w[4 * i + d] * inv;
-    }
+    // The next v is Av normalised, and the next product's input.
+    product.scale_into_input(1.0 / std::sqrt(norm2), v);
     out.iterations = it;
     const bool converged = it > 20 && std::abs(rq - lambda) <= tolerance * rq;
     lambda = rq;
