@@ -24,8 +24,9 @@ LaneSet detect_lane_set() {
                                 ": this CPU does not have " + (name == "avx" ? "AVX" : "AVX-512F"));
   }
   throw std::invalid_argument("environment variable LDEM_LANES = " + name +
-                              ": expected sse2, avx or avx512 (the lane width of the particle "
-                              "bond loop; unset, the widest this CPU has)");
+                              ": expected sse2, avx or avx512 (the lane width of the vector loops: "
+                              "particle bonds, bar lanes, the critical step's product; unset, the "
+                              "widest this CPU has)");
 }
 #else
 LaneSet detect_lane_set() {
@@ -33,7 +34,7 @@ LaneSet detect_lane_set() {
   const char* forced = std::getenv("LDEM_LANES");
   if (forced != nullptr && *forced != '\0' && std::string(forced) != "sse2") {
     throw std::invalid_argument(std::string("environment variable LDEM_LANES = ") + forced +
-                                ": this build has only the 2-lane bond loop (sse2)");
+                                ": this build has only the 2-lane loops (sse2)");
   }
   return LaneSet::sse2;
 }

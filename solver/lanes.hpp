@@ -1,9 +1,9 @@
 #pragma once
 // Lane vectors of 2 (SSE2), 4 (AVX) or 8 (AVX-512F) doubles for the loops that handle several
 // bonds, particles or bars at once (the particle bond loop, the rotation update, the bar lanes
-// of bar_lanes.hpp): element-wise arithmetic on them is the scalar arithmetic per lane, so each
-// lane gives the scalar result bit for bit (the build contracts no multiply-add).  The lane set is
-// chosen at run time (lane_set).
+// of bar_lanes.hpp, the critical step's product in time_step.cpp): element-wise arithmetic on them
+// is the scalar arithmetic per lane, so each lane gives the scalar result bit for bit (the build
+// contracts no multiply-add).  The lane set is chosen at run time (lane_set).
 #include <cmath>
 
 #include "../constitutive/parallel_bond.hpp"
