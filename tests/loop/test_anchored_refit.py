@@ -150,17 +150,22 @@ def write_pair(folder, ldem, cache, s_d):
                 "1 % white noise). Not a measurement.\n")
 
 
+def anchored_loop(folder, ldem, out, cache, effect):
+    """The loop on the dataset in `folder` with `effect` the only candidate, its curves forced onto the anchored
+    path; returns (report.json, the candidate's entry)."""
+    run.run_loop(folder, ldem, out, jobs=2, resolution="test", cache_dir=cache, only_effects=[effect],
+                 bootstrap_draws=0, candidate_curves="anchored", log=lambda s: None)
+    with open(os.path.join(out, "report.json")) as f:
+        r = json.load(f)
+    return r, next(c for c in r["candidates"] if c["name"] == effect)
+
+
 def mixed_mode(ldem, work):
     cache = os.path.join(work, "cache")
     for s_d in (SD_TRUE, 1.0):
         folder = os.path.join(work, f"sd{s_d:.4f}")
         write_pair(folder, ldem, cache, s_d)
-        out = os.path.join(work, f"out{s_d:.4f}")
-        run.run_loop(folder, ldem, out, jobs=2, resolution="test", cache_dir=cache, only_effects=["mixed_mode"],
-                     bootstrap_draws=0, candidate_curves="anchored", log=lambda s: None)
-        with open(os.path.join(out, "report.json")) as f:
-            r = json.load(f)
-        c = next(c for c in r["candidates"] if c["name"] == "mixed_mode")
+        r, c = anchored_loop(folder, ldem, os.path.join(work, f"out{s_d:.4f}"), cache, "mixed_mode")
         got = (c.get("raw_parameters") or {}).get("diagonal_strength_ratio")
         ft = c["base_parameters"]["tensile_strength"] / S.F_T_TRUE if c.get("base_parameters") else None
         base_ft = r["fitted_base"]["tensile_strength"] / S.F_T_TRUE
@@ -197,12 +202,7 @@ def main():
     for planted in (2, 0):
         folder = os.path.join(work, f"slot{planted}")
         lc = write(folder, ldem, cache, planted)
-        out = os.path.join(work, f"out{planted}")
-        run.run_loop(folder, ldem, out, jobs=2, resolution="test", cache_dir=cache, only_effects=["notch_width"],
-                     bootstrap_draws=0, candidate_curves="anchored", log=lambda s: None)
-        with open(os.path.join(out, "report.json")) as f:
-            r = json.load(f)
-        c = next(c for c in r["candidates"] if c["name"] == "notch_width")
+        r, c = anchored_loop(folder, ldem, os.path.join(work, f"out{planted}"), cache, "notch_width")
         w = c["raw_parameters"]["notch_width"] / lc
         ft = c["base_parameters"]["tensile_strength"] / S.F_T_TRUE
         print(f"      slot {planted}: w {w:.4f} modules, f_t {ft:.5f} x the truth, score {c['score']:.4f} against "
