@@ -5,7 +5,7 @@
 //   ldem export-lammps CASE.toml OUT.data [--set key=value ...]
 //   ldem loop DATASET_DIR [--out DIR] [--jobs N] [--resolution auto|test|coarse|normal]
 //             [--budget MINUTES] [--effects a,b] [--candidate-curves auto|exact|anchored]
-//             [--scheduler ADDRESS]
+//             [--anchor-scan] [--scheduler ADDRESS]
 //   ldem ensemble CASE.toml --n N --perturb SPEC [--out DIR] [--jobs N] [--scheduler ADDRESS] ...
 //
 // `loop` confronts the model with a measured dataset (validation/measured/FORMAT.md): it runs
@@ -206,6 +206,11 @@ int main(int argc, char** argv) {
   loop->add_flag("--event-steps", loop_event_steps,
                  "Quasi-static runs in event steps (curves independent of the increment; 10-30x "
                  "slower)");
+  bool loop_anchor_scan = false;
+  loop->add_flag(
+      "--anchor-scan", loop_anchor_scan,
+      "On the anchored path, also scan the l_ch nodes around the walk's (about twice the "
+      "candidates' runs; loop/README.md)");
   std::string loop_candidate_curves = "auto";
   loop->add_option("--candidate-curves", loop_candidate_curves,
                    "How candidates' curves are made: auto (exact when a run costs under 0.5 CPU-s, "
@@ -278,6 +283,7 @@ int main(int argc, char** argv) {
         args.push_back(fmt::format("{}", loop_budget));
       }
       if (loop_event_steps) args.push_back("--event-steps");
+      if (loop_anchor_scan) args.push_back("--anchor-scan");
       if (loop_candidate_curves != "auto") {
         args.push_back("--candidate-curves");
         args.push_back(loop_candidate_curves);

@@ -5,7 +5,7 @@
                                  [--resolution auto|test|coarse|normal] [--budget MINUTES]
                                  [--cache DIR] [--effects a,b] [--event-steps] [--no-lattice-error]
                                  [--scheduler ADDRESS] [--forward] [--bootstrap DRAWS]
-                                 [--candidate-curves auto|exact|anchored]
+                                 [--candidate-curves auto|exact|anchored] [--anchor-scan]
 
 Exit status: 0 success; 2 a bad dataset or one the loop cannot simulate (the message names the file, key,
 value, or the kind and what is supported); 1 a failed simulation (with the tail of ldem's stderr).
@@ -53,6 +53,10 @@ def main(argv=None) -> int:
                     help="block-bootstrap draws of the calibration points: how often each effect is selected, the "
                          "parameters' intervals, a selection chosen in fewer than 80 %% of the draws is tentative "
                          "(uncertainty.py; default 0: none)")
+    ap.add_argument("--anchor-scan", action="store_true",
+                    help="on the anchored path, after the walk over l_ch nodes, a refit at every second node within "
+                         "half a decade of the walk's (run._scan_anchors): finds the truth's node where the walk stops "
+                         "on a plateau, at about twice the candidates' runs")
     ap.add_argument("--candidate-curves", choices=("auto", "exact", "anchored"), default="auto",
                     help="how the candidates' curves are made: exact (runs on the product grid of l_ch and the "
                          "effect's parameters), anchored (the effect as an increment at l_ch nodes, searched over "
@@ -73,7 +77,7 @@ def main(argv=None) -> int:
         run_loop(a.dataset, a.ldem, a.out, a.jobs, a.resolution, a.cache,
                  only_effects=a.effects.split(",") if a.effects else None, budget_min=a.budget,
                  event_steps=a.event_steps, lattice_error=a.lattice_error, bootstrap_draws=a.bootstrap,
-                 forward_selection=a.forward, candidate_curves=a.candidate_curves)
+                 forward_selection=a.forward, candidate_curves=a.candidate_curves, anchor_scan=a.anchor_scan)
     except (DatasetError, UnsupportedError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

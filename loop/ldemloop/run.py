@@ -244,6 +244,12 @@ def _walk_anchors(problem, e, ctx, best, starts, tried, search=None):
 # is then a node fitted at or the neighbour of one, and the walk from the best scanned node reaches its neighbours.
 # A stride of 1 would fit at every node: the product grid's runs, what the anchored path exists to avoid.
 ANCHOR_SCAN_STRIDE = 2
+# How far from the walk's node the scan looks [decades of l_ch]. What it looks for is the node an effect's pull moved
+# the base fit away from: in blind runs on synthetic beams the base fit's f_t came out 21–41 % low, and l_ch =
+# E·G_f/f_t² then 1.6–2.9x high, at most 0.46 decade (the mixed_mode pair of tests/loop/test_anchored_refit.py:
+# 0.82·f_t, 0.17 decade). Half a decade covers that with four scanned nodes at most (a scan of the whole bounds, two
+# decades, made ten and doubled the loop's time on the discs' self-tests); a base fit further off is beyond it.
+ANCHOR_SCAN_RADIUS = 0.5
 
 
 def _scan_nodes(node, lo, hi, stride=ANCHOR_SCAN_STRIDE) -> list:
@@ -325,7 +331,9 @@ def _scan_anchors(problem, e, ctx, best, starts, tried, search):
     `search`. Returns (best refit, its anchor)."""
     lo, hi = _lch_nodes_in_bounds(problem)
     walked = best
-    for node in _scan_nodes(node_of(problem.l_ch(best[0]["theta"])), lo, hi):
+    centre = node_of(problem.l_ch(best[0]["theta"]))
+    reach = 10 ** (ANCHOR_SCAN_RADIUS * (1 + 1e-9))
+    for node in _scan_nodes(centre, max(lo, centre / reach), min(hi, centre * reach)):
         if any(_same_node(node, t) for t in tried):
             continue
         try:
@@ -377,7 +385,9 @@ def _enters_by_increment(e, ctx) -> bool:
     return bool(e.shape(p, ctx))
 
 
-def _anchored_search(problem, e, ctx, first, starts, scan_limit=contextlib.nullcontext, scan=True):
+def _anchored_search(problem, e, ctx, first, starts, scan_limit=contextlib.nullcontext, scan=True,
+                     no_scan="none: the effect does not change the simulated case, its curves are the same at every "
+                             "anchor"):
     """The candidate's refit on the anchored path: a refit at each first anchor (first: [(node, its starts)], the
     lower objective kept), the walk from it (_walk_anchors), the coarse scan and a walk from the scan's best if it is
     lower (_scan_anchors). starts: those of the walk and the scan (the base fit, the effect switched off). Returns
@@ -397,7 +407,7 @@ def _anchored_search(problem, e, ctx, first, starts, scan_limit=contextlib.nullc
     search = {"anchors": tried, "scanned": [], "improved_by_scan": False, "finished": True}
     f = _walk_anchors(problem, e, ctx, f, starts, tried, search)
     if not scan:
-        search["scan"] = "none: the effect does not change the simulated case, its curves are the same at every anchor"
+        search["scan"] = no_scan
     elif search["finished"]:
         with scan_limit():
             f = _scan_anchors(problem, e, ctx, f, starts, tried, search)
@@ -609,7 +619,8 @@ def _per_material(ds, mats, ldem, out_dir, jobs, resolution, cache_dir, log, onl
 
 def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=None, log=print,
              only_effects=None, budget_min=None, event_steps=False, lattice_error=False,
-             bootstrap_draws=uncertainty.DEFAULT_DRAWS, forward_selection=False, candidate_curves=None):
+             bootstrap_draws=uncertainty.DEFAULT_DRAWS, forward_selection=False, candidate_curves=None,
+             anchor_scan=False):
     """The whole loop on a dataset folder (or a loaded Dataset). Raises DatasetError / UnsupportedError (exit 2) or
     SimulationError (exit 1). Several materials: the loop on each (_per_material).
     resolution "auto": the finest lattice whose modelled loop time fits budget_min (budget.py; default
@@ -622,7 +633,11 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
     refits up to three models of two or three effects on the union of their grids (a wedge-splitting trial with a
     softening kink planted made 934 runs with it, 184 without: validation/loop_blind/README.md).
     candidate_curves: "exact" or "anchored" imposes how the candidates' curves are made (the tests of each path on a
-    cheap lattice; the command line's --candidate-curves); None or "auto": by the base fit's run time (EXACT_RUN_S)."""
+    cheap lattice; the command line's --candidate-curves); None or "auto": by the base fit's run time (EXACT_RUN_S).
+    anchor_scan: on the anchored path, after the walk over anchors, the scan of the nodes within ANCHOR_SCAN_RADIUS
+    (_scan_anchors; the command line's --anchor-scan). Off by default: it finds the truth's node where the walk
+    stops on a plateau (tests/loop/test_anchored_refit.py --case mixed_mode), at about twice the candidates' runs
+    (the discs' self-tests 118 → 227 s), which the suite's time cannot hold."""
     t0 = time.time()
     if candidate_curves == "auto":
         candidate_curves = None
@@ -650,7 +665,8 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
     if len(mats) > 1:
         return _per_material(ds, mats, ldem, out_dir, jobs, resolution, cache_dir, log, only_effects, budget_min,
                              event_steps, lattice_error, t0, bootstrap_draws=bootstrap_draws,
-                             forward_selection=forward_selection, candidate_curves=candidate_curves)
+                             forward_selection=forward_selection, candidate_curves=candidate_curves,
+                             anchor_scan=anchor_scan)
     material = ds.materials[mats[0]]
     mp = material_params(material, mats[0], builder)
     os.makedirs(out_dir, exist_ok=True)
@@ -800,8 +816,8 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
             # anchors: the base fit's node and the node of the dataset's starting values (a strong effect can
             # pull the base fit's l_ch far from the truth, and the increment is then computed at the wrong
             # brittleness); each refit starts with the effect switched off; the lower calibration objective
-            # is kept; then the walk over anchors from the best one's node and a coarse scan of the bounds' nodes
-            # (_anchored_search).
+            # is kept; then the walk over anchors from the best one's node and, with anchor_scan, a coarse scan
+            # of the nodes around it (_anchored_search).
             f, anchor, search = None, None, None
             if exact:   # exact curves: one refit from both starting points, no anchor
                 f = problem.fit(e, starts=[{**base["theta"], **e.neutral(ctx)}, {**start_free, **e.neutral(ctx)}]
@@ -809,10 +825,11 @@ def run_loop(dataset_dir, ldem, out_dir, jobs=2, resolution="auto", cache_dir=No
             else:
                 first = [(node_of(lch), [{**st0, **e.neutral(ctx)}] + list(extra_starts))
                          for lch, st0 in ((base_lch, base["theta"]), (start_lch, start_free))]
+                kw = ({"scan": _enters_by_increment(e, ctx)} if anchor_scan else
+                      {"scan": False, "no_scan": "off (run_loop anchor_scan, --anchor-scan)"})
                 f, anchor, search = _anchored_search(problem, e, ctx, first,
                                                      [{**base["theta"], **e.neutral(ctx)}] + list(extra_starts),
-                                                     lambda: _spending_at_most(meter, ANCHOR_SCAN_SHARE),
-                                                     scan=_enters_by_increment(e, ctx))
+                                                     lambda: _spending_at_most(meter, ANCHOR_SCAN_SHARE), **kw)
                 if not search["finished"]:
                     log(f"  {e.name}: the anchored search stopped by the budget ({search['stopped']}): the best refit "
                         "so far kept")

@@ -159,6 +159,15 @@ check("the scan over two decades either side: every second node, coarse to fine"
 check("the scan stays within the bounds' nodes", [index(n) for n in run._scan_nodes(node(-5), node(-10), node(-4))]
       == [-9, -7], run._scan_nodes(node(-5), node(-10), node(-4)))
 
+# bounds of four decades, the objective flat but for a lower node 0.4 decade from the base fit's and a still lower
+# one 0.8 decade away: the scan looks within run.ANCHOR_SCAN_RADIUS (0.5 decade) of the walk's node only
+wide = {k: 1.26e-3 for k in range(-25, 16)}
+wide.update({-9: 5e-4, -13: 1e-4})
+p, (f, anchor, rec) = search(wide)
+check("the scan keeps within half a decade of the walk's node (-9 found, -13 not looked at)",
+      run.ANCHOR_SCAN_RADIUS == 0.5 and sorted(index(n) for n in rec["scanned"]) == [-9, -7, -3, -1]
+      and index(anchor) == -9 and -13 not in p.fitted, (rec, p.fitted))
+
 meter = budget.Meter(100.0, 1.0)
 led = meter.ledger("candidate", 10.0)
 with meter.charging(led):

@@ -23,11 +23,12 @@ the peak (seeded); calibration up to 1.5x the peak's CMOD, the rest held out; f_
     anchors (run._walk_anchors) the refit ended anchored at 0.079 m: f_t 1.108x, w 1.57 modules, score 0.264,
     worse than the base model's (13 runs).
   - the same beam without a slot: notch_width not selected.
-32 ldem runs on the `test` lattice, ~11 s of CPU (most of it the loop's own Python: fits, reports). The scan of
-anchors (run._scan_anchors) adds none on the slotted beam (every second node from the walk's was fitted at already)
-and one anchor, 2 runs, on the zero-width one; the reports are the same as without it.
+32 ldem runs on the `test` lattice, ~11 s of CPU (most of it the loop's own Python: fits, reports), the walk only
+(the loop's default). The scan of anchors (run._scan_anchors, run_loop(anchor_scan=True)) adds none on the slotted
+beam (every second node from the walk's was fitted at already) and one anchor, 2 runs, on the zero-width one; the
+reports are the same as without it.
 
---case mixed_mode (ctest loop/anchored_refit_mixed_mode): the mixed_mode dataset of tests/loop/
+--case mixed_mode (ctest loop/anchored_refit_mixed_mode; the loop with anchor_scan=True): the mixed_mode dataset of tests/loop/
 test_selftest_mixed_notch.py in the documented format: a centred and an eccentric notched beam (span 0.4 m, depth
 0.1 m, notch 0.05 m, the eccentric one a quarter span off midspan; 4 modules deep at `test`), s_d = 0.7071 planted
 (ldem material.diagonal_strength_ratio, a node of its grid), f_t = 3 MPa, l_ch = 0.1995 m on a grid node, E and G_f
@@ -150,11 +151,11 @@ def write_pair(folder, ldem, cache, s_d):
                 "1 % white noise). Not a measurement.\n")
 
 
-def anchored_loop(folder, ldem, out, cache, effect):
+def anchored_loop(folder, ldem, out, cache, effect, anchor_scan=False):
     """The loop on the dataset in `folder` with `effect` the only candidate, its curves forced onto the anchored
-    path; returns (report.json, the candidate's entry)."""
+    path (with the scan of anchors or not); returns (report.json, the candidate's entry)."""
     run.run_loop(folder, ldem, out, jobs=2, resolution="test", cache_dir=cache, only_effects=[effect],
-                 bootstrap_draws=0, candidate_curves="anchored", log=lambda s: None)
+                 bootstrap_draws=0, candidate_curves="anchored", anchor_scan=anchor_scan, log=lambda s: None)
     with open(os.path.join(out, "report.json")) as f:
         r = json.load(f)
     return r, next(c for c in r["candidates"] if c["name"] == effect)
@@ -165,7 +166,7 @@ def mixed_mode(ldem, work):
     for s_d in (SD_TRUE, 1.0):
         folder = os.path.join(work, f"sd{s_d:.4f}")
         write_pair(folder, ldem, cache, s_d)
-        r, c = anchored_loop(folder, ldem, os.path.join(work, f"out{s_d:.4f}"), cache, "mixed_mode")
+        r, c = anchored_loop(folder, ldem, os.path.join(work, f"out{s_d:.4f}"), cache, "mixed_mode", anchor_scan=True)
         got = (c.get("raw_parameters") or {}).get("diagonal_strength_ratio")
         ft = c["base_parameters"]["tensile_strength"] / S.F_T_TRUE if c.get("base_parameters") else None
         base_ft = r["fitted_base"]["tensile_strength"] / S.F_T_TRUE
