@@ -247,8 +247,9 @@ ANCHOR_SCAN_STRIDE = 2
 # How far from the walk's node the scan looks [decades of l_ch]. What it looks for is the node an effect's pull moved
 # the base fit away from: in blind runs on synthetic beams the base fit's f_t came out 21–41 % low, and l_ch =
 # E·G_f/f_t² then 1.6–2.9x high, at most 0.46 decade (the mixed_mode pair of tests/loop/test_anchored_refit.py:
-# 0.82·f_t, 0.17 decade). Half a decade covers that with four scanned nodes at most (a scan of the whole bounds, two
-# decades, made ten and doubled the loop's time on the discs' self-tests); a base fit further off is beyond it.
+# 0.82·f_t, 0.17 decade). Half a decade covers that with four scanned nodes at most, where the whole bounds (two
+# decades) made ten; a base fit further off is beyond it. It bounds where the scan looks, not what the scan costs:
+# the discs' self-tests took about twice as long with the scan either way, so it is off by default (run_loop).
 ANCHOR_SCAN_RADIUS = 0.5
 
 

@@ -214,7 +214,7 @@ set_tests_properties(loop/path_only PROPERTIES LABELS slow TIMEOUT 120)
 # The anchored refit (run._refit_anchored, its walk and its scan over anchors, the candidates' path where runs are
 # costly) imposed on the `test` lattice (run_loop candidate_curves="anchored"): a 2-module slot planted in a notched
 # beam whose base fit lands two l_ch nodes from the truth recovered (f_t within 2 %, w within 0.25 module, score below
-# 0.8x the base's), a zero-width dataset none selected (34 runs, ~11 s of CPU).
+# 0.8x the base's), a zero-width dataset none selected (32 runs, ~11 s of CPU; the walk only, the default).
 add_test(NAME loop/anchored_refit
          COMMAND ${LOOP_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_anchored_refit.py $<TARGET_FILE:ldem>)
 set_tests_properties(loop/anchored_refit PROPERTIES LABELS slow TIMEOUT 300)
