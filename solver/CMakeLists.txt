@@ -13,8 +13,9 @@ endif()
 target_link_libraries(ldem_solver PUBLIC ldem_network Eigen3::Eigen ldem_cholmod
                       PRIVATE OpenMP::OpenMP_CXX ldem_warnings)
 target_include_directories(ldem_solver PRIVATE ${PROJECT_SOURCE_DIR})
-# The rotation update and the bar lanes call std::sqrt per particle or bar (time_step.cpp: per bar, once): without errno, each one is a bare
-# square-root instruction (2, 4 or 8 at once in its lanes) instead of one behind a domain check.
+# The rotation update and the bar lanes call std::sqrt per particle or bar (time_step.cpp: per bar,
+# once): without errno, each one is a bare square-root instruction (2, 4 or 8 at once in its
+# lanes) instead of one behind a domain check.
 # The square root is correctly rounded either way: the same results.  -Wno-psabi: lane vectors
 # pass between inline functions of this file only, compiled per lane set; none crosses a call to
 # another file.
